@@ -10,6 +10,10 @@
 use std::path::PathBuf;
 use thiserror::Error;
 
+pub mod compare;
+pub mod output;
+pub mod scene;
+
 /// Errors raised while loading a scene or writing its outputs.
 #[derive(Debug, Error)]
 pub enum SceneError {
@@ -31,6 +35,28 @@ pub enum SceneError {
         /// The underlying error.
         #[source]
         source: std::io::Error,
+    },
+    /// A plot could not be drawn.
+    #[error("plotting {path}: {message}")]
+    Plot {
+        /// The file being written.
+        path: PathBuf,
+        /// What the plotting backend reported.
+        message: String,
+    },
+    /// A scene file that is not valid TOML or misses or misnames a key.
+    #[error("scene file: {message}")]
+    Toml {
+        /// The parser's message, which names the key and the line.
+        message: String,
+    },
+    /// A row or field whose length does not match its table or mesh.
+    #[error("table has {columns} columns (or entries) but {values} values were given")]
+    Table {
+        /// Expected length.
+        columns: usize,
+        /// Given length.
+        values: usize,
     },
 }
 

@@ -1,0 +1,41 @@
+//! Comparison of simulated histories with reference solutions.
+
+/// Relative error (sim − reference)/|reference|; `NaN` if the reference is zero.
+pub fn relative_error(sim: f64, reference: f64) -> f64 {
+    (sim - reference) / reference.abs()
+}
+
+/// Least-squares slope of log(y) against log(x) over the pairs with x, y > 0, or `None`
+/// if fewer than two such pairs (or all x equal).
+///
+/// ```
+/// let t = [1.0, 2.0, 4.0, 8.0];
+/// let l: Vec<f64> = t.iter().map(|t: &f64| 3.0 * t.powf(2.0 / 3.0)).collect();
+/// let s = hydrofrac::compare::log_log_slope(&t, &l).unwrap();
+/// assert!((s - 2.0 / 3.0).abs() < 1e-12);
+/// ```
+pub fn log_log_slope(x: &[f64], y: &[f64]) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = x
+        .iter()
+        .zip(y)
+        .filter(|(a, b)| **a > 0.0 && **b > 0.0 && a.is_finite() && b.is_finite())
+        .map(|(a, b)| (a.ln(), b.ln()))
+        .collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The largest |relative error| of `sim` against `reference` over paired samples.
+pub fn max_abs_relative_error(sim: &[f64], reference: &[f64]) -> f64 {
+    sim.iter()
+        .zip(reference)
+        .map(|(s, r)| relative_error(*s, *r).abs())
+        .fold(0.0, f64::max)
+}

@@ -1,0 +1,283 @@
+//! Scene files: the parameters of a plane-strain hydraulic-fracture scene, in SI units, read
+//! from TOML and validated key by key.
+//!
+//! ```
+//! let spec = hydrofrac::scene::SceneSpec::from_toml_str(include_str!("../scenes/scene_a.toml")).unwrap();
+//! assert_eq!(spec.name, "scene_a");
+//! assert!((spec.dimensionless_toughness() - 0.3474).abs() < 1e-3);
+//! ```
+
+use crate::SceneError;
+use serde::{Deserialize, Serialize};
+
+/// The solid: linear elastic, isotropic, plane strain.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolidSpec {
+    /// Young's modulus E (Pa).
+    pub young_modulus: f64,
+    /// Poisson ratio ν (–), in (−1, 0.5).
+    pub poisson_ratio: f64,
+    /// Density ρ_s (kg/m³).
+    pub density: f64,
+    /// Mass-scaling factor (≥ 1) applied to ρ_s for the explicit step; 1 = none.
+    pub mass_scaling: f64,
+    /// In-situ confining stress σ0 (Pa, compression positive) acting normal to the crack plane.
+    pub confining_stress: f64,
+}
+
+/// The cohesive (PPR) law of the fracture, mode I and II with equal parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CohesiveSpec {
+    /// Fracture energy G_c = φn = φt (J/m²).
+    pub fracture_energy: f64,
+    /// Cohesive strength σ_c = σmax = τmax (Pa).
+    pub strength: f64,
+    /// PPR shape parameter α = β (> 1).
+    pub shape: f64,
+}
+
+/// Which fluid model carries the injected fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FluidKind {
+    /// The cubic-law (lubrication) fluid of `hydrofrac-lubrication`.
+    Lubrication,
+    /// The D2Q9 lattice-Boltzmann fluid of `hydrofrac-lbm`.
+    Lattice,
+}
+
+/// The injected fluid: Newtonian.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Fluid model.
+    pub model: FluidKind,
+    /// Dynamic viscosity μ (Pa·s).
+    pub viscosity: f64,
+    /// Density ρ_f (kg/m³).
+    pub density: f64,
+    /// Compressibility c_f (1/Pa).
+    pub compressibility: f64,
+}
+
+/// The injection schedule at the well.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InjectionSpec {
+    /// Total injection rate per unit thickness Q0 (m²/s), split between the two wings.
+    pub rate: f64,
+    /// Time at which injection stops (shut-in), s; `end_time` or later for none.
+    pub shut_in_time: f64,
+    /// Half-length of the well's initial traction-free slot (m), ≤ ℓ(T/10)/10.
+    pub well_half_length: f64,
+}
+
+/// The mesh: a structured rectangle, symmetric about the crack line y = 0, graded outside a fine zone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Domain width along the crack (m), ≥ 10 ℓ(T).
+    pub width: f64,
+    /// Domain height across the crack (m), ≥ 10 ℓ(T).
+    pub height: f64,
+    /// Element size in the crack zone (m).
+    pub h_fine: f64,
+    /// Half-length of the fine zone along the crack (m).
+    pub fine_half_length: f64,
+    /// Half-height of the fine zone across the crack (m).
+    pub fine_half_height: f64,
+    /// Geometric grading ratio of element sizes outside the fine zone (≥ 1).
+    pub grading: f64,
+}
+
+/// Run control and outputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// End of the simulation T (s), measured from the injection start.
+    pub end_time: f64,
+    /// Number of output times (evenly spaced in (0, T]).
+    pub outputs: usize,
+}
+
+/// A whole scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    /// Scene name; outputs go to `out/<name>/`.
+    pub name: String,
+    /// The solid.
+    pub solid: SolidSpec,
+    /// The cohesive law.
+    pub cohesive: CohesiveSpec,
+    /// The fluid.
+    pub fluid: FluidSpec,
+    /// The injection.
+    pub injection: InjectionSpec,
+    /// The mesh.
+    pub mesh: MeshSpec,
+    /// Run control.
+    pub run: RunSpec,
+}
+
+fn positive(key: &'static str, value: f64) -> Result<(), SceneError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(SceneError::Parameter {
+            key,
+            value,
+            bound: "must be finite and > 0",
+        })
+    }
+}
+
+fn at_least(
+    key: &'static str,
+    value: f64,
+    min: f64,
+    bound: &'static str,
+) -> Result<(), SceneError> {
+    if value.is_finite() && value >= min {
+        Ok(())
+    } else {
+        Err(SceneError::Parameter { key, value, bound })
+    }
+}
+
+impl SceneSpec {
+    /// Parses and validates a scene from TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Self, SceneError> {
+        let spec: SceneSpec = toml::from_str(text).map_err(|e| SceneError::Toml {
+            message: e.to_string(),
+        })?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Reads, parses and validates a scene file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// The effective parameters as TOML (what `out/<scene>/scene.toml` holds).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Checks every value against its physical bound, naming the first key out of range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let s = &self.solid;
+        positive("solid.young_modulus", s.young_modulus)?;
+        if !(s.poisson_ratio > -1.0 && s.poisson_ratio < 0.5) {
+            return Err(SceneError::Parameter {
+                key: "solid.poisson_ratio",
+                value: s.poisson_ratio,
+                bound: "must lie in (-1, 0.5)",
+            });
+        }
+        positive("solid.density", s.density)?;
+        at_least(
+            "solid.mass_scaling",
+            s.mass_scaling,
+            1.0,
+            "must be finite and >= 1",
+        )?;
+        at_least(
+            "solid.confining_stress",
+            s.confining_stress,
+            0.0,
+            "must be finite and >= 0",
+        )?;
+        positive("cohesive.fracture_energy", self.cohesive.fracture_energy)?;
+        positive("cohesive.strength", self.cohesive.strength)?;
+        if !(self.cohesive.shape.is_finite() && self.cohesive.shape > 1.0) {
+            return Err(SceneError::Parameter {
+                key: "cohesive.shape",
+                value: self.cohesive.shape,
+                bound: "must be > 1",
+            });
+        }
+        positive("fluid.viscosity", self.fluid.viscosity)?;
+        positive("fluid.density", self.fluid.density)?;
+        at_least(
+            "fluid.compressibility",
+            self.fluid.compressibility,
+            0.0,
+            "must be finite and >= 0",
+        )?;
+        positive("injection.rate", self.injection.rate)?;
+        at_least(
+            "injection.shut_in_time",
+            self.injection.shut_in_time,
+            0.0,
+            "must be finite and >= 0",
+        )?;
+        positive(
+            "injection.well_half_length",
+            self.injection.well_half_length,
+        )?;
+        let m = &self.mesh;
+        positive("mesh.width", m.width)?;
+        positive("mesh.height", m.height)?;
+        positive("mesh.h_fine", m.h_fine)?;
+        positive("mesh.fine_half_length", m.fine_half_length)?;
+        positive("mesh.fine_half_height", m.fine_half_height)?;
+        at_least("mesh.grading", m.grading, 1.0, "must be finite and >= 1")?;
+        if m.fine_half_length > 0.5 * m.width {
+            return Err(SceneError::Parameter {
+                key: "mesh.fine_half_length",
+                value: m.fine_half_length,
+                bound: "must be <= mesh.width / 2",
+            });
+        }
+        if self.injection.well_half_length < m.h_fine {
+            return Err(SceneError::Parameter {
+                key: "injection.well_half_length",
+                value: self.injection.well_half_length,
+                bound: "must span at least one element (>= mesh.h_fine)",
+            });
+        }
+        positive("run.end_time", self.run.end_time)?;
+        if self.run.outputs == 0 {
+            return Err(SceneError::Parameter {
+                key: "run.outputs",
+                value: 0.0,
+                bound: "must be >= 1",
+            });
+        }
+        Ok(())
+    }
+
+    /// Plane-strain modulus E′ = E/(1 − ν²) (Pa).
+    pub fn plane_strain_modulus(&self) -> f64 {
+        self.solid.young_modulus / (1.0 - self.solid.poisson_ratio.powi(2))
+    }
+
+    /// Fracture toughness K_Ic = (G_c E′)^{1/2} (Pa·m^{1/2}).
+    pub fn fracture_toughness(&self) -> f64 {
+        (self.cohesive.fracture_energy * self.plane_strain_modulus()).sqrt()
+    }
+
+    /// Cohesive length ℓ_ch = E′G_c/σ_c² (m).
+    pub fn cohesive_length(&self) -> f64 {
+        self.plane_strain_modulus() * self.cohesive.fracture_energy / self.cohesive.strength.powi(2)
+    }
+
+    /// Dimensionless toughness K = K′/(E′³ μ′ Q0)^{1/4}, K′ = (32/π)^{1/2} K_Ic, μ′ = 12μ (`kgd.md` §1).
+    pub fn dimensionless_toughness(&self) -> f64 {
+        let k_prime = (32.0 / std::f64::consts::PI).sqrt() * self.fracture_toughness();
+        k_prime
+            / (self.plane_strain_modulus().powi(3)
+                * 12.0
+                * self.fluid.viscosity
+                * self.injection.rate)
+                .powf(0.25)
+    }
+}
