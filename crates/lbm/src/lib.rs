@@ -1,24 +1,88 @@
 //! # hydrofrac-lbm — D2Q9 incompressible lattice Boltzmann with partially saturated cells
 //!
-//! The He–Luo incompressible D2Q9 model in pressure distributions, with
-//! Noble–Torczynski partially saturated cells for moving walls.
+//! The fluid solver of hydrofrac: the He–Luo incompressible D2Q9 model written in pressure
+//! distributions p_α = c_s² f_α (seed paper Eqs. 4–6), with Noble–Torczynski partially
+//! saturated cells (PSM) for moving crack faces. Everything inside [`Lattice`] is in lattice
+//! units (Δx = Δt = ρ0 = 1, c_s² = 1/3, p0 = 1/3); [`Units`] converts from and to SI.
 //!
-//! *Skeleton: the workspace issue creates this crate; the LBM issue fills it.*
-
+//! ## Model
+//! Per cell, with δp = Σ_α p̃_α (the stored deviations p̃_α = p_α − w_α p0) and
+//! p0 u = Σ_α e_α p̃_α + c_s² F/2:
+//!
+//! p_α(x + e_α, t + 1) = p_α − (1 − ΣB_s) Ω^f_α + Σ_s B_s Ω^s_α + S_α,
+//!
+//! * equilibrium p^eq_α = w_α \[p + p0 (3 e·u + 4.5 (e·u)² − 1.5 u²)\] (velocity divided by the
+//!   constant p0, which removes the O(δρ) compressibility error);
+//! * Ω^f: BGK (1/τ)(p_α − p^eq_α) or TRT ([`Collision`]); ν = c_s² (τ − ½);
+//! * B_s = ε_s(τ − ½)/((1 − ε_s) + (τ − ½)) (seed Eq. 7) per object s sharing the cell;
+//! * Ω^s_α = \[p_{−α} − p^eq_{−α}(p, u)\] − \[p_α − p^eq_α(p, v_s)\] — Noble–Torczynski, with the
+//!   solid equilibrium in direction **+α** (the seed's printed Eq. 8 has −α, which drags the
+//!   fluid against a moving wall; it is kept as [`SolidOperator::SeedPrinted`] only to show it);
+//! * S_α: Guo forcing with F weighted by the fluid fraction 1 − Σε_s; injection sources add
+//!   w_α p0 Q_c.
+//!
+//! **Deep solid cells are inactive.** A cell with Σε = 1 holds no fluid; its neighbours bounce
+//! back from it (half-way, with the solid's velocity: p_α = p*_{−α} + 2 w_α ρ0 e_α·v_s). The
+//! NT operator applied in fully covered cells would make the rock a Darcy medium (k = ν/2),
+//! so a pressurised crack would leak. The rule is continuous as ε → 1: a PSM cell at B → 1
+//! reflects its non-equilibrium part, and its wall sits at the cell face like the bounce-back
+//! that replaces it. When a cell closes (ε reaches 1) its fluid Σp̃ is handed to its active
+//! neighbours; a cell that opens starts at the mean pressure of its active neighbours and the
+//! solid's velocity ([`GeometryUpdate`] reports both).
+//!
+//! **Forces.** Momentum exchange per object and per edge ([`Lattice::object_forces`],
+//! [`Lattice::edge_forces`]): the PSM part F = −(1/c_s²) Σ B_s Σ_α Ω^s_α e_α plus the
+//! bounce-back links. In a resting partial cell Ω^s = 0, so the static load lands on the
+//! links behind the partial cells — or nowhere where there are none (thin ligaments, the tip).
+//! A coupling must use the **face traction** [`Lattice::face_forces`] (sampled δp and viscous
+//! stress along each edge), which carries δp·L exactly at rest.
+//!
+//! ## Example: Poiseuille flow between two sub-cell PSM walls
+//! ```
+//! use hydrofrac_lbm::*;
+//! let (tau, h, a) = (0.8, 8.0, 2.25);
+//! let nu = lattice_viscosity(tau).unwrap();
+//! let g = 1e-5; // pressure drop per cell along x
+//! let mut cfg = Config::new(1, 14, tau); // one x-periodic column: an x-invariant slot
+//! cfg.pressure_drop_x = g;
+//! let mut lat: Lattice = Lattice::new(cfg).unwrap();
+//! lat.set_objects(vec![
+//!     SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
+//!     SolidObject::rectangle(-1.0, a + h, 2.0, 15.0, [0.0; 2]).unwrap(),
+//! ]).unwrap();
+//! lat.run(6000).unwrap();
+//! // cubic law Q = G w³ / (12 μ): hydraulic aperture within 0.1 cell of the geometric one
+//! let q = lat.flux_through_column_face(0);
+//! let w = (12.0 * nu * q / g).cbrt();
+//! assert!((w - h).abs() < 0.1, "w = {w}");
+//! // steady state: the walls take the momentum the pressure drop puts in
+//! let fx: f64 = lat.object_forces().iter().map(|f| f.total()[0]).sum();
+//! assert!(fx > 0.0);
+//! ```
+//!
+//! ## Performance
+//! Two grids, structure of arrays within each row (layout `\[y\]\[α\]\[x\]`), fused pull stream–collide;
+//! rows run in parallel with rayon and every reduction is summed in row order, so results do
+//! not depend on the thread count. Pure-fluid runs use a vectorisable kernel; partial cells,
+//! cells next to solids and boundary cells go through a general path with precomputed
+//! links. Storage may be `f32` (`Lattice<f32>`), computation is always f64.
 #![warn(missing_docs)]
+// Direction loops index several D2Q9 tables (E, W, OPP) at once; iterators would obscure them.
+#![allow(clippy::needless_range_loop)]
 
-use thiserror::Error;
+pub mod d2q9;
+mod error;
+pub mod geometry;
+pub mod lattice;
+pub mod units;
 
-/// Errors raised for unstable or non-physical lattice parameters.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum LbmError {
-    /// Relaxation time at or below the stability limit 1/2.
-    #[error("tau = {value} must be > 0.5")]
-    Tau {
-        /// The rejected value.
-        value: f64,
-    },
-}
+pub use error::LbmError;
+pub use geometry::SolidObject;
+pub use lattice::{
+    Bc, CellState, Collision, Config, Fields, GeometryUpdate, Lattice, ObjectForce, Real,
+    RunSummary, Side, SolidOperator, SolidShare, Weighting, kind, weight,
+};
+pub use units::{LimitReport, Limits, TimeStep, Units, Warning, check_limits};
 
 /// Lattice kinematic viscosity ν = c_s² (τ − ½) = (τ − ½)/3 for a relaxation time τ.
 ///

@@ -1,7 +1,339 @@
-//! Unit tests of hydrofrac-lbm.
-use hydrofrac_lbm::{LbmError, lattice_viscosity};
+//! Unit tests: units, geometry (exact solid fraction), errors, determinism, fp32, sources.
+mod common;
+use hydrofrac_lbm::*;
+use proptest::prelude::*;
 
 #[test]
 fn tau_one_half_is_rejected() {
     assert_eq!(lattice_viscosity(0.5), Err(LbmError::Tau { value: 0.5 }));
+    assert!(matches!(
+        Lattice::<f64>::new(Config::new(4, 4, 0.5)),
+        Err(LbmError::Tau { .. })
+    ));
+    assert!(matches!(
+        Units::new(1e-5, 1e-6, 1e3, TimeStep::Tau(0.4)),
+        Err(LbmError::Tau { .. })
+    ));
+    // a Δt too small for the viscosity gives τ ≤ ½ only at Δt = 0, which is rejected as a field
+    assert!(matches!(
+        Units::new(1e-5, 1e-6, 1e3, TimeStep::Dt(0.0)),
+        Err(LbmError::InvalidParameter { name: "dt", .. })
+    ));
+}
+
+#[test]
+fn units_round_trip_and_report_mach_and_pressure_excursion() {
+    let u = Units::new(10e-6, 1e-6, 1000.0, TimeStep::Tau(1.0)).unwrap();
+    let v = Units::new(10e-6, 1e-6, 1000.0, TimeStep::Dt(u.dt())).unwrap();
+    assert!((v.tau() - 1.0).abs() < 1e-12);
+    assert!((u.velocity_to_physical(u.velocity_to_lattice(0.03)) - 0.03).abs() < 1e-15);
+    assert!((u.force_to_physical(u.force_to_lattice(2.5)) - 2.5).abs() < 1e-12);
+    // worked example of reference notes §1.4: C_u = 0.6 m/s, C_p = 360 Pa
+    assert!((u.pressure_scale() - 360.0).abs() < 1e-9);
+    assert!((u.mach(0.06) - 0.1 * 3f64.sqrt()).abs() < 1e-12);
+    assert!((u.pressure_excursion(1.2) - 0.01).abs() < 1e-12);
+    assert!((u.reynolds(0.01, 1e-4) - 1.0).abs() < 1e-12);
+    let lim = Limits::default();
+    let ok = u.check(0.01, 0.5, &lim).unwrap();
+    assert!(ok.warnings.is_empty());
+    let warn = u.check(0.06, 2.0, &lim).unwrap();
+    assert_eq!(warn.warnings.len(), 2);
+    assert!(matches!(
+        u.check(0.2, 0.5, &lim),
+        Err(LbmError::Mach { .. })
+    ));
+    assert!(matches!(
+        u.check(0.01, 20.0, &lim),
+        Err(LbmError::PressureExcursion { .. })
+    ));
+}
+
+#[test]
+fn bad_configuration_is_a_typed_error() {
+    let c = Config::new(4, 4, 0.8).with_side(Side::West, Bc::Pressure { dp: 0.0 });
+    assert!(matches!(
+        Lattice::<f64>::new(c),
+        Err(LbmError::Boundary { .. })
+    ));
+    let mut c = Config::new(4, 4, 0.8);
+    c.collision = Collision::Trt { magic: -1.0 };
+    assert!(matches!(
+        Lattice::<f64>::new(c),
+        Err(LbmError::InvalidParameter { name: "magic", .. })
+    ));
+    let c = Config::new(4, 4, 0.8)
+        .with_side(
+            Side::West,
+            Bc::Velocity {
+                profile: vec![[0.0; 2]; 3],
+            },
+        )
+        .with_side(Side::East, Bc::Pressure { dp: 0.0 });
+    assert!(matches!(
+        Lattice::<f64>::new(c),
+        Err(LbmError::Boundary { .. })
+    ));
+    let mut lat: Lattice = Lattice::new(Config::new(4, 4, 0.8)).unwrap();
+    assert!(matches!(
+        lat.add_source(&[(9, 0)], 1.0),
+        Err(LbmError::CellOutOfRange { .. })
+    ));
+    assert!(SolidObject::rigid(vec![[0.0, 0.0], [1.0, 1.0]], [0.0; 2]).is_err());
+}
+
+#[test]
+fn exact_solid_fraction_of_a_tilted_half_plane_cell() {
+    // Cell [0,1]², solid below the line y = 0.25 + 0.5 x: area = 0.25 + 0.25 = 0.5.
+    let o = SolidObject::rigid(
+        vec![[-1.0, -0.25], [3.0, 1.75], [3.0, -5.0], [-1.0, -5.0]],
+        [0.0; 2],
+    )
+    .unwrap();
+    assert!((o.cell_area(0.0, 0.0) - 0.5).abs() < 1e-14);
+    // triangle fully inside one cell
+    let t = SolidObject::rigid(vec![[0.1, 0.1], [0.9, 0.1], [0.1, 0.7]], [0.0; 2]).unwrap();
+    assert!((t.cell_area(0.0, 0.0) - 0.24).abs() < 1e-14);
+    assert_eq!(t.cell_area(1.0, 0.0), 0.0);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    #[test]
+    fn solid_fractions_sum_to_the_polygon_area(
+        ax in 2.0f64..18.0, ay in 2.0f64..18.0, bx in 2.0f64..18.0, by in 2.0f64..18.0,
+        cx in 2.0f64..18.0, cy in 2.0f64..18.0)
+    {
+        // Exact clipping: Σ_cells ε = polygon area to round-off (waLBerla only to 1 cell).
+        let v = vec![[ax, ay], [bx, by], [cx, cy]];
+        prop_assume!(geometry::signed_area(&v).abs() > 1e-3);
+        let o = SolidObject::rigid(v, [0.0; 2]).unwrap();
+        let mut lat: Lattice = Lattice::new(Config::new(20, 20, 0.8)).unwrap();
+        lat.set_objects(vec![o.clone()]).unwrap();
+        let mut s = 0.0;
+        for y in 0..20 { for x in 0..20 { s += lat.solid_fraction(x, y); } }
+        prop_assert!((s - o.area()).abs() < 1e-9 * o.area().max(1.0), "{} vs {}", s, o.area());
+    }
+}
+
+#[test]
+fn two_objects_in_one_cell_share_it_and_sum_to_at_most_one() {
+    // Two faces closer than a cell (crack tip): both objects hold a share of the same cells.
+    let mut lat: Lattice = Lattice::new(Config::new(8, 8, 0.8)).unwrap();
+    lat.set_objects(vec![
+        SolidObject::rectangle(-1.0, -1.0, 9.0, 4.2, [0.0; 2]).unwrap(),
+        SolidObject::rectangle(-1.0, 4.7, 9.0, 9.0, [0.0, 0.01]).unwrap(),
+    ])
+    .unwrap();
+    let sh = lat.shares(3, 4);
+    assert_eq!(sh.len(), 2);
+    assert!((sh[0].eps - 0.2).abs() < 1e-12 && (sh[1].eps - 0.3).abs() < 1e-12);
+    assert_eq!(sh[1].v, [0.0, 0.01]);
+    assert_eq!(lat.cell_kind(3, 3), kind::SOLID);
+    // overlapping objects are renormalised to Σε = 1 (solid)
+    lat.set_objects(vec![
+        SolidObject::rectangle(-1.0, -1.0, 9.0, 4.6, [0.0; 2]).unwrap(),
+        SolidObject::rectangle(-1.0, 4.3, 9.0, 9.0, [0.0; 2]).unwrap(),
+    ])
+    .unwrap();
+    assert_eq!(lat.cell_kind(3, 4), kind::SOLID);
+}
+
+#[test]
+fn incremental_geometry_update_equals_full_rebuild() {
+    let slot = |dy: f64| {
+        vec![
+            SolidObject::rigid(
+                vec![
+                    [-1.0, 3.3 - dy],
+                    [25.0, 4.1 - dy],
+                    [25.0, -1.0],
+                    [-1.0, -1.0],
+                ],
+                [0.0, -0.01],
+            )
+            .unwrap(),
+            SolidObject::rigid(
+                vec![
+                    [-1.0, 12.2 + dy],
+                    [-1.0, 17.0],
+                    [25.0, 17.0],
+                    [25.0, 11.6 + dy],
+                ],
+                [0.0, 0.01],
+            )
+            .unwrap(),
+        ]
+    };
+    let mut a: Lattice = Lattice::new(Config::new(24, 16, 0.8)).unwrap();
+    a.set_objects(slot(0.0)).unwrap();
+    let mut b = a.clone();
+    let new = slot(0.7);
+    a.update_object(0, new[0].clone()).unwrap();
+    a.update_object(1, new[1].clone()).unwrap();
+    b.set_objects(new).unwrap();
+    for y in 0..16 {
+        for x in 0..24 {
+            assert_eq!(a.cell_kind(x, y), b.cell_kind(x, y));
+            assert_eq!(a.shares(x, y), b.shares(x, y));
+        }
+    }
+}
+
+fn psm_scene<T: Real>() -> Lattice<T> {
+    let mut cfg = Config::new(40, 20, 0.7);
+    cfg.pressure_drop_x = 1e-4;
+    let mut lat: Lattice<T> = Lattice::new(cfg).unwrap();
+    lat.set_objects(vec![
+        SolidObject::rigid(
+            vec![[-1.0, 2.3], [41.0, 5.1], [41.0, -1.0], [-1.0, -1.0]],
+            [0.001, 0.0],
+        )
+        .unwrap(),
+        SolidObject::rectangle(12.2, 8.4, 17.7, 12.9, [0.0; 2]).unwrap(),
+        SolidObject::rectangle(-1.0, 17.6, 41.0, 21.0, [0.0; 2]).unwrap(),
+    ])
+    .unwrap();
+    lat.add_source(&[(30, 10), (31, 10)], 1e-3).unwrap();
+    lat
+}
+
+#[test]
+fn serial_and_parallel_runs_are_bitwise_identical() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut lat = psm_scene::<f64>();
+            lat.run(300).unwrap();
+            (lat.fields(), lat.object_forces().to_vec())
+        })
+    };
+    let (f1, o1) = run(1);
+    let (f2, o2) = run(2);
+    assert!(
+        f1.ux
+            .iter()
+            .zip(&f2.ux)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+    assert!(
+        f1.dp
+            .iter()
+            .zip(&f2.dp)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+    assert_eq!(o1, o2);
+}
+
+#[test]
+fn fp32_storage_follows_fp64_closely() {
+    // Deviation storage p̃ = p − w p0 keeps fp32 round-off at ~1e-7 of the deviation itself;
+    // after 2000 steps the velocity field differs by < 1e-4 relative (L2).
+    let mut a = psm_scene::<f64>();
+    let mut b = psm_scene::<f32>();
+    a.run(2000).unwrap();
+    b.run(2000).unwrap();
+    let (fa, fb) = (a.fields(), b.fields());
+    let e = common::rel_l2(&fb.ux, &fa.ux);
+    println!("fp32 vs fp64 L2 = {e:.2e}");
+    assert!(e < 1e-4, "{e}");
+}
+
+#[test]
+fn injection_source_adds_p0_times_volume_rate_each_step() {
+    // Closed box: Σδp grows by exactly p0·Q per step (mass source of the He–Luo continuity).
+    let c = Config::new(16, 16, 0.8)
+        .with_side(Side::West, Bc::Wall { velocity: [0.0; 2] })
+        .with_side(Side::East, Bc::Wall { velocity: [0.0; 2] })
+        .with_side(Side::South, Bc::Wall { velocity: [0.0; 2] })
+        .with_side(Side::North, Bc::Wall { velocity: [0.0; 2] });
+    let mut lat: Lattice = Lattice::new(c).unwrap();
+    let q = 2e-3;
+    lat.add_source(&[(7, 7), (8, 8), (7, 8)], q).unwrap();
+    lat.run(500).unwrap();
+    let expect = 500.0 * q / 3.0;
+    assert!((lat.total_mass() - expect).abs() < 1e-12 * expect.max(1.0));
+}
+
+#[test]
+fn tau_sweep_is_stable_or_rejected_with_a_typed_error() {
+    // Lid-driven cavity (lid 0.05, 32²) for τ from 0.51 to 2: each run either stays finite
+    // and bounded by the lid speed (max |u| ≤ 1.5 U) or stops with LbmError::NonFinite.
+    for tau in [0.51, 0.52, 0.55, 0.6, 0.8, 1.0, 1.5, 2.0] {
+        let c = Config::new(32, 32, tau)
+            .with_side(Side::West, Bc::Wall { velocity: [0.0; 2] })
+            .with_side(Side::East, Bc::Wall { velocity: [0.0; 2] })
+            .with_side(Side::South, Bc::Wall { velocity: [0.0; 2] })
+            .with_side(
+                Side::North,
+                Bc::Wall {
+                    velocity: [0.05, 0.0],
+                },
+            );
+        let mut lat: Lattice = Lattice::new(c).unwrap();
+        match lat.run(3000) {
+            Ok(()) => {
+                let s = lat.summary(&Limits::default()).unwrap();
+                println!("tau {tau}: stable, Ma = {:.3}", s.limits.mach);
+                assert!(s.limits.mach / 3f64.sqrt() <= 1.5 * 0.05);
+            }
+            Err(LbmError::NonFinite { step, .. }) => println!("tau {tau}: diverged at step {step}"),
+            Err(e) => panic!("unexpected error {e}"),
+        }
+    }
+    for tau in [0.5, 0.3, f64::NAN] {
+        assert!(matches!(
+            Lattice::<f64>::new(Config::new(8, 8, tau)),
+            Err(LbmError::Tau { .. })
+        ));
+    }
+}
+
+#[test]
+fn divergence_is_reported_with_cell_and_step() {
+    // τ → ½ with a lid at Ma ≈ 0.7: BGK diverges; the first non-finite step is reported
+    // with a cell that really holds a non-finite value, and earlier steps were finite.
+    let c = Config::new(48, 48, 0.5001)
+        .with_side(Side::West, Bc::Wall { velocity: [0.0; 2] })
+        .with_side(Side::East, Bc::Wall { velocity: [0.0; 2] })
+        .with_side(Side::South, Bc::Wall { velocity: [0.0; 2] })
+        .with_side(
+            Side::North,
+            Bc::Wall {
+                velocity: [0.4, 0.0],
+            },
+        );
+    let mut lat: Lattice = Lattice::new(c).unwrap();
+    let mut got = None;
+    for _ in 0..20_000 {
+        match lat.step() {
+            Ok(()) => {
+                let ok = lat.fields().dp.iter().all(|v| v.is_finite());
+                assert!(ok, "a non-finite state went unreported");
+            }
+            Err(e) => {
+                got = Some(e);
+                break;
+            }
+        }
+    }
+    match got {
+        Some(LbmError::NonFinite { x, y, step }) => {
+            assert!(x < 48 && y < 48 && step > 0);
+            // the reported cell's stored populations are non-finite, so the next pre-collision
+            // state of it or of a neighbour is non-finite
+            let f = lat.fields();
+            let bad =
+                |c: usize| !(f.dp[c].is_finite() && f.ux[c].is_finite() && f.uy[c].is_finite());
+            let near = (y.saturating_sub(1)..=(y + 1).min(47))
+                .any(|yy| (x.saturating_sub(1)..=(x + 1).min(47)).any(|xx| bad(yy * 48 + xx)));
+            assert!(
+                near,
+                "reported cell ({x}, {y}) at step {step} is not next to a bad value"
+            );
+        }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
 }

@@ -1,0 +1,269 @@
+//! The coupling cycle with subcycling (seed Eq. 9).
+
+use crate::faces::{FaceLoads, PressureReference, SolidBoundary};
+use crate::schedule::InjectionSchedule;
+use crate::{CouplingError, FluidModel, FluidStep, SolidModel, substeps};
+
+/// Which side takes several substeps per cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Subcycling {
+    /// The solid has the smaller stable step and takes `n` substeps per fluid step.
+    Solid(u64),
+    /// The fluid has the smaller stable step and takes `n` substeps per solid step.
+    Fluid(u64),
+}
+
+/// How the solid sees the fluid's loads while it subcycles under one fluid step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoadInterpolation {
+    /// Hold the fluid's newest loads over the solid substeps.
+    Hold,
+    /// Interpolate linearly from the previous to the newest loads (evaluated at substep
+    /// midpoints, so the impulse is the trapezoid of the two).
+    Linear,
+}
+
+/// Settings of a [`CouplingCycle`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleConfig {
+    /// Largest macro step (s); the macro step is min(slow side's stable step, this).
+    pub max_step: f64,
+    /// Injection schedule Q(t) at the well.
+    pub schedule: InjectionSchedule,
+    /// Absolute or net pressure for the solid.
+    pub pressure_reference: PressureReference,
+    /// Loads seen by a subcycling solid.
+    pub load_interpolation: LoadInterpolation,
+}
+
+/// What one cycle did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleReport {
+    /// Time at the end of the cycle (s).
+    pub time: f64,
+    /// Macro step (s).
+    pub dt: f64,
+    /// Which side subcycled and by how much.
+    pub subcycling: Subcycling,
+    /// Well volume injected this cycle (m²).
+    pub injected: f64,
+    /// Impulse per unit depth the fluid delivered to the solid this cycle (N·s/m), Σ F dt.
+    pub impulse_to_solid: [f64; 2],
+    /// Whether the solid's crack topology changed during the cycle (no interpolation then).
+    pub topology_changed: bool,
+}
+
+/// The staggered solid–fluid cycle.
+///
+/// The side with the larger stable step is slow and sets the macro step Δt; the fast side takes
+/// n = ⌊Δt/Δt_fast⌋ + 1 substeps of Δt/n (seed Eq. 9), each safely below its stable step.
+///
+/// * **Solid fast** (seed's FEM–LBM case): the fluid steps first, seeing the faces extrapolated
+///   to the end of the step (x + Δt·v); the solid then subcycles with the fluid loads held or
+///   interpolated between the previous and new loads.
+/// * **Fluid fast** (soft solids): the solid steps first under the impulse-averaged loads of the
+///   previous cycle, L̄ = Σ dtₖ Lₖ / Δt; the fluid then subcycles seeing the faces interpolated
+///   between the solid's states at the start and end of the step (chord velocities).
+///
+/// Either way the fast side's loads reach the slow side impulse-averaged and the slow side's
+/// boundary data reach the fast side interpolated; [`CycleReport`] says which side subcycled.
+pub struct CouplingCycle<S: SolidModel, F: FluidModel> {
+    /// The solid.
+    pub solid: S,
+    /// The fluid.
+    pub fluid: F,
+    cfg: CycleConfig,
+    time: f64,
+    loads_next: Option<FaceLoads>,
+    injected: f64,
+    impulse: [f64; 2],
+}
+
+impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
+    /// A cycle starting at t = 0.
+    pub fn new(solid: S, fluid: F, cfg: CycleConfig) -> Result<Self, CouplingError> {
+        if !(cfg.max_step > 0.0 && cfg.max_step.is_finite()) {
+            return Err(CouplingError::TimeStep {
+                field: "max_step",
+                value: cfg.max_step,
+            });
+        }
+        Ok(Self {
+            solid,
+            fluid,
+            cfg,
+            time: 0.0,
+            loads_next: None,
+            injected: 0.0,
+            impulse: [0.0; 2],
+        })
+    }
+
+    /// Time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Total injected well volume (m²).
+    pub fn injected(&self) -> f64 {
+        self.injected
+    }
+    /// Total impulse per unit depth delivered to the solid (N·s/m).
+    pub fn impulse_to_solid(&self) -> [f64; 2] {
+        self.impulse
+    }
+    /// The configuration.
+    pub fn config(&self) -> &CycleConfig {
+        &self.cfg
+    }
+
+    fn step_check(field: &'static str, v: f64) -> Result<f64, CouplingError> {
+        if v > 0.0 && !v.is_nan() {
+            Ok(v)
+        } else {
+            Err(CouplingError::TimeStep { field, value: v })
+        }
+    }
+
+    /// Fluid loads on `b`, converted to the solid's pressure reference.
+    fn fluid_loads(&self, b: &SolidBoundary) -> Result<FaceLoads, CouplingError> {
+        let mut l = self
+            .fluid
+            .loads(b)
+            .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+        self.cfg.pressure_reference.to_solid(&mut l, b);
+        Ok(l)
+    }
+
+    /// Runs one cycle.
+    pub fn step(&mut self) -> Result<CycleReport, CouplingError> {
+        let dts = Self::step_check("solid stable_time_step", self.solid.stable_time_step())?;
+        let dtf = Self::step_check("fluid stable_time_step", self.fluid.stable_time_step())?;
+        let t0 = self.time;
+        let start = self.solid.boundary();
+        let mut impulse = [0.0; 2];
+        let topology_changed;
+        let (dt, sub) = if dts < dtf {
+            // solid fast: fluid first on the extrapolated faces, then solid substeps
+            let dt = dtf.min(self.cfg.max_step);
+            let n = substeps(dt, dts)?;
+            let q = self.cfg.schedule.mean_rate(t0, t0 + dt);
+            let pred = start.extrapolate(dt);
+            let h = dt / n as f64;
+            let response_time2 = h
+                * h
+                * (0..n)
+                    .map(|k| {
+                        let th = match self.cfg.load_interpolation {
+                            LoadInterpolation::Hold => 1.0,
+                            LoadInterpolation::Linear => (k as f64 + 0.5) / n as f64,
+                        };
+                        th * (n - k) as f64
+                    })
+                    .sum::<f64>();
+            self.fluid
+                .update_geometry(&pred, &FluidStep { dt, response_time2 })
+                .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+            self.fluid
+                .advance(dt, q)
+                .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+            self.injected += q * dt;
+            let new = self.fluid_loads(&start)?;
+            let prev = match self.loads_next.take() {
+                Some(p) if p.same_shape(&new) => p,
+                _ => new.clone(),
+            };
+            let mut cur = new.clone();
+            for k in 0..n {
+                if self.cfg.load_interpolation == LoadInterpolation::Linear {
+                    let th = (k as f64 + 0.5) / n as f64;
+                    cur.clone_from(&prev);
+                    cur.axpby(1.0 - th, th, &new);
+                }
+                let b = self.solid.boundary();
+                let r = cur.resultant(&b);
+                impulse[0] += h * r[0];
+                impulse[1] += h * r[1];
+                self.solid
+                    .apply_loads(&cur)
+                    .map_err(|e| CouplingError::Solid(Box::new(e)))?;
+                self.solid
+                    .advance(h)
+                    .map_err(|e| CouplingError::Solid(Box::new(e)))?;
+            }
+            topology_changed = !self.solid.boundary().same_shape(&start);
+            self.loads_next = Some(new);
+            (dt, Subcycling::Solid(n))
+        } else {
+            // fluid fast: solid first with the averaged loads, then fluid substeps
+            let dt = dts.min(self.cfg.max_step);
+            let n = substeps(dt, dtf)?;
+            let loads = match self.loads_next.take() {
+                Some(l) if l.cracks.len() == start.cracks.len() => l,
+                _ => self.fluid_loads(&start)?,
+            };
+            let r = loads.resultant(&start);
+            impulse[0] += dt * r[0];
+            impulse[1] += dt * r[1];
+            self.solid
+                .apply_loads(&loads)
+                .map_err(|e| CouplingError::Solid(Box::new(e)))?;
+            self.solid
+                .advance(dt)
+                .map_err(|e| CouplingError::Solid(Box::new(e)))?;
+            let end = self.solid.boundary();
+            let interp = start.same_shape(&end);
+            topology_changed = !interp;
+            let h = dt / n as f64;
+            let mut avg: Option<FaceLoads> = None;
+            for k in 0..n {
+                let b = if interp {
+                    start.interpolate(&end, (k + 1) as f64 / n as f64)
+                } else {
+                    end.clone()
+                };
+                let ta = t0 + k as f64 * h;
+                let q = self.cfg.schedule.mean_rate(ta, ta + h);
+                self.fluid
+                    .update_geometry(
+                        &b,
+                        &FluidStep {
+                            dt: h,
+                            response_time2: 0.0,
+                        },
+                    )
+                    .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+                self.fluid
+                    .advance(h, q)
+                    .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+                self.injected += q * h;
+                let l = self.fluid_loads(&end)?;
+                match avg.as_mut() {
+                    None => {
+                        let mut a = l;
+                        a.scale(1.0 / n as f64);
+                        avg = Some(a);
+                    }
+                    Some(a) => {
+                        if !a.same_shape(&l) {
+                            return Err(CouplingError::LoadShape);
+                        }
+                        a.axpby(1.0, 1.0 / n as f64, &l);
+                    }
+                }
+            }
+            self.loads_next = avg;
+            (dt, Subcycling::Fluid(n))
+        };
+        self.time = t0 + dt;
+        self.impulse[0] += impulse[0];
+        self.impulse[1] += impulse[1];
+        Ok(CycleReport {
+            time: self.time,
+            dt,
+            subcycling: sub,
+            injected: self.cfg.schedule.volume(t0, t0 + dt),
+            impulse_to_solid: impulse,
+            topology_changed,
+        })
+    }
+}

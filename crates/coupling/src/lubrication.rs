@@ -1,0 +1,252 @@
+//! The cubic-law fluid of hydrofrac-lubrication as a [`FluidModel`] (feature `lubrication`).
+//!
+//! The crack holding the well (or crack 0) becomes the lubrication path: its mid-line stations
+//! (midpoints of paired face nodes) give the arc lengths, the opening (x_upper − x_lower)·n with n
+//! the mid-line's left normal gives the station apertures, and each cell's pressure acts on the
+//! two face segments of that cell (+p n on the upper face, −p n on the lower, n the segment's
+//! left normal). When the solid hands inverse lumped masses, the adapter passes the explicit
+//! solid's compliance c = τ²(1/m₊ + 1/m₋)·(tributary length) to the fluid, τ² being
+//! [`FluidStep::response_time2`], which makes the staggered loop stable at the solid's step
+//! (hydrofrac-lubrication docs). This needs the fluid to be the slow side (its `max_step` at
+//! least the solid's stable step, so the solid subcycles): when the fluid subcycles, its loads
+//! reach the solid only at the solid's next step, τ² = 0, and a stiff fluid is not stabilised.
+//! When the stations change (crack growth), the fluid is regridded, carrying each cell's fluid
+//! by the node ids of its end stations; new cells start empty.
+
+use crate::{FaceLoads, FluidModel, FluidStep, SolidBoundary};
+use hydrofrac_lubrication::{
+    Fluid, FrontModel, Geometry, LubricationConfig, LubricationError, LubricationSolver, Well,
+};
+use thiserror::Error;
+
+/// Errors of the lubrication adapter.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum LubricationAdapterError {
+    /// Faces that cannot form a lubrication path.
+    #[error("crack {crack}: {reason}")]
+    Faces {
+        /// The crack index.
+        crack: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// An error of the lubrication solver.
+    #[error(transparent)]
+    Lubrication(#[from] LubricationError),
+}
+
+/// The lubrication fluid behind [`FluidModel`].
+#[derive(Debug, Clone)]
+pub struct LubricationFluid {
+    fluid: Fluid,
+    front: FrontModel,
+    max_step: f64,
+    half_model: bool,
+    use_compliance: bool,
+    solver: Option<LubricationSolver>,
+    crack: usize,
+    keys: Vec<(usize, usize)>,
+    apertures: Vec<f64>,
+    compliance: Vec<f64>,
+    pending_fill: Option<f64>,
+}
+
+impl LubricationFluid {
+    /// A fluid stepping at most `max_step` (s). `half_model`: the path starts at the well (a
+    /// symmetry plane, which must be station 0) and takes half the total rate.
+    pub fn new(
+        fluid: Fluid,
+        front: FrontModel,
+        max_step: f64,
+        half_model: bool,
+    ) -> Result<Self, LubricationAdapterError> {
+        if !(max_step > 0.0 && max_step.is_finite()) {
+            return Err(LubricationError::NotPositive {
+                field: "max_step",
+                value: max_step,
+            }
+            .into());
+        }
+        Ok(Self {
+            fluid,
+            front,
+            max_step,
+            half_model,
+            use_compliance: true,
+            solver: None,
+            crack: 0,
+            keys: vec![],
+            apertures: vec![],
+            compliance: vec![],
+            pending_fill: None,
+        })
+    }
+    /// Whether to pass the solid's explicit compliance to the fluid (default true).
+    pub fn with_compliance(mut self, on: bool) -> Self {
+        self.use_compliance = on;
+        self
+    }
+    /// Fills the initial crack with fluid at pressure `p` (Pa) at the first geometry update.
+    pub fn fill_initial_crack(mut self, p: f64) -> Self {
+        self.pending_fill = Some(p);
+        self
+    }
+    /// The solver (after the first geometry update).
+    pub fn solver(&self) -> Option<&LubricationSolver> {
+        self.solver.as_ref()
+    }
+    /// Station apertures of the last geometry (m).
+    pub fn apertures(&self) -> &[f64] {
+        &self.apertures
+    }
+}
+
+impl FluidModel for LubricationFluid {
+    type Error = LubricationAdapterError;
+
+    fn stable_time_step(&self) -> f64 {
+        self.max_step
+    }
+
+    fn update_geometry(&mut self, b: &SolidBoundary, step: &FluidStep) -> Result<(), Self::Error> {
+        let ci = b
+            .cracks
+            .iter()
+            .position(|c| c.well_station.is_some())
+            .unwrap_or(0);
+        let Some(c) = b.cracks.get(ci) else {
+            return Err(LubricationAdapterError::Faces {
+                crack: 0,
+                reason: "no crack",
+            });
+        };
+        let (u, l) = (&c.upper, &c.lower);
+        let m = u.len();
+        if l.len() != m || m < 2 || u.node_ids.len() != m || l.node_ids.len() != m {
+            return Err(LubricationAdapterError::Faces {
+                crack: ci,
+                reason: "upper and lower faces must pair station by station (>= 2 stations, one id each)",
+            });
+        }
+        let mid: Vec<[f64; 2]> = (0..m)
+            .map(|k| {
+                [
+                    0.5 * (u.positions[k][0] + l.positions[k][0]),
+                    0.5 * (u.positions[k][1] + l.positions[k][1]),
+                ]
+            })
+            .collect();
+        let mut s = vec![0.0; m];
+        for k in 1..m {
+            let d =
+                ((mid[k][0] - mid[k - 1][0]).powi(2) + (mid[k][1] - mid[k - 1][1]).powi(2)).sqrt();
+            s[k] = s[k - 1] + d;
+        }
+        self.apertures.clear();
+        for k in 0..m {
+            let (a, bb) = (mid[k.saturating_sub(1)], mid[(k + 1).min(m - 1)]);
+            let (tx, ty) = (bb[0] - a[0], bb[1] - a[1]);
+            let tl = (tx * tx + ty * ty).sqrt();
+            let n = if tl > 0.0 {
+                [-ty / tl, tx / tl]
+            } else {
+                [0.0, 1.0]
+            };
+            let g = [
+                u.positions[k][0] - l.positions[k][0],
+                u.positions[k][1] - l.positions[k][1],
+            ];
+            self.apertures.push(g[0] * n[0] + g[1] * n[1]);
+        }
+        self.compliance.clear();
+        if self.use_compliance
+            && step.response_time2 > 0.0
+            && u.inverse_masses.len() == m
+            && l.inverse_masses.len() == m
+        {
+            for k in 0..m {
+                let lo = if k > 0 { s[k] - s[k - 1] } else { 0.0 };
+                let hi = if k + 1 < m { s[k + 1] - s[k] } else { 0.0 };
+                let trib = 0.5 * (lo + hi);
+                self.compliance
+                    .push(step.response_time2 * (u.inverse_masses[k] + l.inverse_masses[k]) * trib);
+            }
+        }
+        let well = match (self.half_model, c.well_station) {
+            (true, Some(0)) | (true, None) => Well::SymmetryPlane,
+            (true, Some(_)) => {
+                return Err(LubricationAdapterError::Faces {
+                    crack: ci,
+                    reason: "half model: the well must be station 0",
+                });
+            }
+            (false, Some(k)) => Well::Station(k),
+            (false, None) => Well::None,
+        };
+        let keys: Vec<(usize, usize)> = (0..m - 1)
+            .map(|k| (u.node_ids[k], u.node_ids[k + 1]))
+            .collect();
+        match self.solver.as_mut() {
+            None => {
+                let cfg = LubricationConfig {
+                    front: self.front,
+                    ..LubricationConfig::new(s, self.fluid, well)
+                };
+                let mut sv = LubricationSolver::new(cfg)?;
+                if let Some(p) = self.pending_fill.take() {
+                    sv.fill(&Geometry::stations(&self.apertures), p)?;
+                }
+                self.solver = Some(sv);
+            }
+            Some(sv) => {
+                let carry: Vec<Option<usize>> = keys
+                    .iter()
+                    .map(|key| self.keys.iter().position(|o| o == key))
+                    .collect();
+                sv.regrid(s, well, &carry)?;
+            }
+        }
+        self.keys = keys;
+        self.crack = ci;
+        Ok(())
+    }
+
+    fn advance(&mut self, dt: f64, rate: f64) -> Result<(), Self::Error> {
+        let Some(sv) = self.solver.as_mut() else {
+            return Err(LubricationAdapterError::Faces {
+                crack: 0,
+                reason: "advance before update_geometry",
+            });
+        };
+        let g = Geometry::stations(&self.apertures);
+        let g = if self.compliance.is_empty() {
+            g
+        } else {
+            g.with_compliance(&self.compliance)
+        };
+        sv.step(dt, rate, &g)?;
+        Ok(())
+    }
+
+    fn loads(&self, b: &SolidBoundary) -> Result<FaceLoads, Self::Error> {
+        let mut out = FaceLoads::zeros_like(b);
+        let (Some(sv), Some(c)) = (self.solver.as_ref(), b.cracks.get(self.crack)) else {
+            return Ok(out);
+        };
+        let p = sv.cell_pressures();
+        let l = &mut out.cracks[self.crack];
+        if l.upper.len() != p.len() || l.lower.len() != p.len() {
+            return Err(LubricationAdapterError::Faces {
+                crack: self.crack,
+                reason: "faces changed since the last geometry update",
+            });
+        }
+        for (k, &pk) in p.iter().enumerate() {
+            let nu = c.upper.segment_left_normal(k);
+            let nl = c.lower.segment_left_normal(k);
+            l.upper[k] = [pk * nu[0], pk * nu[1]];
+            l.lower[k] = [-pk * nl[0], -pk * nl[1]];
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,1831 @@
+//! The lattice: storage, boundary conditions, partially saturated cells and the fused kernel.
+
+use crate::d2q9::{E, OPP, P0, W, dir_of, feq};
+use crate::error::LbmError;
+use crate::geometry::SolidObject;
+use crate::units::{LimitReport, Limits, check_limits};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+
+/// Storage precision of the distributions (computation is always f64).
+pub trait Real: Copy + Send + Sync + Default + PartialEq + std::fmt::Debug + 'static {
+    /// Widen to f64.
+    fn to_f64(self) -> f64;
+    /// Round from f64.
+    fn from_f64(v: f64) -> Self;
+    /// Bytes per stored value.
+    const BYTES: usize;
+}
+impl Real for f64 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    const BYTES: usize = 8;
+}
+impl Real for f32 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    const BYTES: usize = 4;
+}
+
+/// Fluid collision operator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Collision {
+    /// Single relaxation time τ.
+    Bgk,
+    /// Two relaxation times: τ⁺ = τ sets the viscosity, τ⁻ from the magic parameter
+    /// Λ = (τ⁺ − ½)(τ⁻ − ½) (3/16 puts half-way bounce-back walls exactly mid-link for Poiseuille).
+    Trt {
+        /// Λ > 0.
+        magic: f64,
+    },
+}
+
+/// Weighting B(ε, τ) of the solid operator in partially saturated cells.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Weighting {
+    /// Noble–Torczynski (seed Eq. 7): B = ε(τ − ½)/((1 − ε) + (τ − ½)). Default.
+    NobleTorczynski,
+    /// B = ε (simpler, known to narrow apertures by 0.4–0.8 cell; kept to demonstrate it).
+    SolidFraction,
+}
+
+/// Solid collision operator Ω^s in partially saturated cells.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SolidOperator {
+    /// Noble–Torczynski: Ω^s_α = \[p_{−α} − p^eq_{−α}(p, u)\] − \[p_α − p^eq_α(p, v_s)\]. Default.
+    NobleTorczynski,
+    /// Solid frame: Ω^s_α = \[p_{−α} − p^eq_{−α}(p, v_s)\] − \[p_α − p^eq_α(p, v_s)\].
+    SolidFrame,
+    /// The seed's Eq. (8) as printed: p_{−α} − p_α + p^eq_{−α}(p, v_s) − p^eq_{−α}(p, u).
+    /// Wrong for moving walls (the fluid is dragged at −v_s); kept only to demonstrate the error.
+    SeedPrinted,
+}
+
+/// Boundary condition of one side of the grid.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Bc {
+    /// Periodic (both sides of the axis must be periodic).
+    Periodic,
+    /// Half-way bounce-back wall moving tangentially with `velocity` (lattice units).
+    Wall {
+        /// Wall velocity.
+        velocity: [f64; 2],
+    },
+    /// Zou–He velocity: one velocity for the whole side, or one per cell along it.
+    Velocity {
+        /// Velocities (length 1 or the side's cell count).
+        profile: Vec<[f64; 2]>,
+    },
+    /// Zou–He pressure: lattice pressure deviation δp = p − p0 (zero tangential velocity).
+    Pressure {
+        /// δp.
+        dp: f64,
+    },
+}
+
+/// A side of the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// x = 0.
+    West = 0,
+    /// x = nx − 1.
+    East = 1,
+    /// y = 0.
+    South = 2,
+    /// y = ny − 1.
+    North = 3,
+}
+
+/// Lattice configuration (lattice units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// Cells in x.
+    pub nx: usize,
+    /// Cells in y.
+    pub ny: usize,
+    /// Relaxation time τ (> ½).
+    pub tau: f64,
+    /// Fluid collision.
+    pub collision: Collision,
+    /// PSM weighting.
+    pub weighting: Weighting,
+    /// PSM solid operator.
+    pub operator: SolidOperator,
+    /// Boundary conditions, indexed by [`Side`] (west, east, south, north).
+    pub sides: [Bc; 4],
+    /// Body force density (Guo forcing), lattice units; weighted by the fluid fraction 1 − ε.
+    pub body_force: [f64; 2],
+    /// Pressure drop δp_in − δp_out across an x-periodic domain (populations crossing the
+    /// periodic x boundary gain/lose w_α Δp). Requires periodic west/east.
+    pub pressure_drop_x: f64,
+}
+
+impl Config {
+    /// Fully periodic grid with BGK, NT weighting and NT operator.
+    pub fn new(nx: usize, ny: usize, tau: f64) -> Self {
+        Config {
+            nx,
+            ny,
+            tau,
+            collision: Collision::Bgk,
+            weighting: Weighting::NobleTorczynski,
+            operator: SolidOperator::NobleTorczynski,
+            sides: [Bc::Periodic, Bc::Periodic, Bc::Periodic, Bc::Periodic],
+            body_force: [0.0, 0.0],
+            pressure_drop_x: 0.0,
+        }
+    }
+    /// Sets one side's boundary condition.
+    pub fn with_side(mut self, side: Side, bc: Bc) -> Self {
+        self.sides[side as usize] = bc;
+        self
+    }
+}
+
+/// Cell classes.
+pub mod kind {
+    /// No solid.
+    pub const FLUID: u8 = 0;
+    /// 0 < Σε < 1: partially saturated.
+    pub const PARTIAL: u8 = 1;
+    /// Σε = 1: inactive, holds no fluid; neighbours bounce back from it with the solid's velocity.
+    pub const SOLID: u8 = 2;
+}
+
+/// One solid object's share of a partially saturated cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolidShare {
+    /// Object index.
+    pub object: u32,
+    /// Solid fraction ε_s of the cell covered by this object.
+    pub eps: f64,
+    /// Weight B_s.
+    pub b: f64,
+    /// Solid velocity at the cell (nearest boundary point).
+    pub v: [f64; 2],
+    /// Edge of the object nearest to the cell centre (force attribution).
+    pub edge: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    dir: u8,
+    v: [f64; 2],
+    target: u32,
+    edge: u32,
+}
+
+const SIDE_TARGET: u32 = 0x8000_0000;
+const NO_TARGET: u32 = u32::MAX;
+const BOUNCE: usize = usize::MAX;
+const UNKNOWN: usize = usize::MAX - 1;
+const NONE: u32 = u32::MAX;
+
+#[derive(Debug, Clone)]
+struct GenCell {
+    x: u32,
+    src: [usize; 9],
+    jump: [i8; 9],
+    psm: (u32, u32),
+    links: (u32, u32),
+    zh: u8,
+    eps: f64,
+    source: f64,
+}
+
+#[derive(Debug, Clone, Default)]
+struct RowPlan {
+    runs: Vec<(u32, u32)>,
+    cells: Vec<GenCell>,
+    psm: Vec<SolidShare>,
+    links: Vec<Link>,
+    forces: Vec<[f64; 2]>,
+    bad: bool,
+}
+
+/// Momentum-exchange force on one object (lattice units, per unit depth), split by origin.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ObjectForce {
+    /// From the PSM operator: −(1/c_s²) Σ B_s Σ_α Ω^s_α e_α over partially saturated cells.
+    pub psm: [f64; 2],
+    /// From bounce-back links into the object's fully solid cells.
+    pub link: [f64; 2],
+}
+impl ObjectForce {
+    /// psm + link.
+    pub fn total(&self) -> [f64; 2] {
+        [self.psm[0] + self.link[0], self.psm[1] + self.link[1]]
+    }
+}
+
+/// Macroscopic fields (lattice units), row-major (index y·nx + x).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fields {
+    /// Grid width.
+    pub nx: usize,
+    /// Grid height.
+    pub ny: usize,
+    /// Pressure deviation δp (0 in solid cells).
+    pub dp: Vec<f64>,
+    /// Velocity x; in partial cells the mixed (1 − ΣB)u + ΣB v_s.
+    pub ux: Vec<f64>,
+    /// Velocity y.
+    pub uy: Vec<f64>,
+    /// Cell class ([`kind`]).
+    pub kind: Vec<u8>,
+}
+
+/// Pre-collision state of one cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellState {
+    /// δp.
+    pub dp: f64,
+    /// Fluid velocity u (p0 u = Σ e_α p_α + c_s² F/2).
+    pub u: [f64; 2],
+    /// Deviatoric viscous stress \[σxx, σxy, σyy\] = −(1 − 1/(2τ)) Σ e e f^neq.
+    pub stress: [f64; 3],
+}
+
+/// What an incremental geometry update did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GeometryUpdate {
+    /// Cells whose solid fraction was recomputed.
+    pub cells_recomputed: usize,
+    /// Cells that became fully solid (their fluid was handed to active neighbours).
+    pub cells_closed: usize,
+    /// Cells that became active (initialised at neighbour pressure and solid velocity).
+    pub cells_opened: usize,
+    /// Fluid mass (Σ δp) created by opened cells.
+    pub mass_created: f64,
+    /// Fluid mass of closed cells that found no active neighbour (lost).
+    pub mass_lost: f64,
+}
+
+/// Diagnostics of the current state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// Steps done.
+    pub step: u64,
+    /// Active (fluid + partial) cells.
+    pub active_cells: usize,
+    /// Partially saturated cells.
+    pub partial_cells: usize,
+    /// Mach and δp/p0 check with warnings.
+    pub limits: LimitReport,
+}
+
+/// The D2Q9 He–Luo lattice with partially saturated cells. `T` is the storage precision.
+#[derive(Debug, Clone)]
+pub struct Lattice<T: Real = f64> {
+    cfg: Config,
+    omega: f64,
+    omega_m: f64,
+    f: Vec<T>,
+    g: Vec<T>,
+    kind: Vec<u8>,
+    owner: Vec<u32>,
+    shares: BTreeMap<u32, Vec<SolidShare>>,
+    objects: Vec<SolidObject>,
+    col_edges: Vec<Vec<Vec<u32>>>,
+    sources: BTreeMap<u32, f64>,
+    plan: Vec<RowPlan>,
+    gen_index: Vec<u32>,
+    step: u64,
+    obj_forces: Vec<ObjectForce>,
+    edge_forces: Vec<Vec<[f64; 2]>>,
+    side_forces: [[f64; 2]; 4],
+}
+
+fn normal(side: usize) -> [i32; 2] {
+    [[1, 0], [-1, 0], [0, 1], [0, -1]][side]
+}
+
+/// B(ε, τ) for a weighting.
+pub fn weight(w: Weighting, eps: f64, tau: f64) -> f64 {
+    match w {
+        Weighting::NobleTorczynski => eps * (tau - 0.5) / ((1.0 - eps) + (tau - 0.5)),
+        Weighting::SolidFraction => eps,
+    }
+}
+
+impl<T: Real> Lattice<T> {
+    /// Builds an empty (all-fluid, at rest, δp = 0) lattice.
+    ///
+    /// Errors: τ ≤ ½, non-positive sizes, TRT magic ≤ 0, inconsistent periodic sides,
+    /// wrong velocity-profile length, non-finite force, pressure drop without periodic x.
+    pub fn new(cfg: Config) -> Result<Self, LbmError> {
+        if !(cfg.tau.is_finite() && cfg.tau > 0.5) {
+            return Err(LbmError::Tau { value: cfg.tau });
+        }
+        if cfg.nx == 0 || cfg.ny == 0 {
+            return Err(LbmError::InvalidParameter {
+                name: "nx, ny",
+                value: cfg.nx.min(cfg.ny) as f64,
+                reason: "grid dimensions must be >= 1",
+            });
+        }
+        if cfg
+            .nx
+            .checked_mul(cfg.ny)
+            .and_then(|n| n.checked_mul(9))
+            .is_none_or(|n| n >= u32::MAX as usize)
+        {
+            return Err(LbmError::InvalidParameter {
+                name: "nx * ny",
+                value: (cfg.nx as f64) * (cfg.ny as f64),
+                reason: "grid too large (9 nx ny must be < 2^32)",
+            });
+        }
+        let omega_m = match cfg.collision {
+            Collision::Bgk => 1.0 / cfg.tau,
+            Collision::Trt { magic } => {
+                if !(magic.is_finite() && magic > 0.0) {
+                    return Err(LbmError::InvalidParameter {
+                        name: "magic",
+                        value: magic,
+                        reason: "TRT magic parameter must be finite and > 0",
+                    });
+                }
+                1.0 / (0.5 + magic / (cfg.tau - 0.5))
+            }
+        };
+        for (i, v) in cfg
+            .body_force
+            .iter()
+            .chain([cfg.pressure_drop_x].iter())
+            .enumerate()
+        {
+            if !v.is_finite() {
+                return Err(LbmError::InvalidParameter {
+                    name: if i < 2 {
+                        "body_force"
+                    } else {
+                        "pressure_drop_x"
+                    },
+                    value: *v,
+                    reason: "must be finite",
+                });
+            }
+        }
+        let per = |s: usize| matches!(cfg.sides[s], Bc::Periodic);
+        if per(0) != per(1) || per(2) != per(3) {
+            return Err(LbmError::Boundary {
+                reason: "periodic sides must come in pairs (west+east, south+north)",
+            });
+        }
+        if cfg.pressure_drop_x != 0.0 && !per(0) {
+            return Err(LbmError::Boundary {
+                reason: "pressure_drop_x needs periodic west and east sides",
+            });
+        }
+        for s in 0..4 {
+            let len = if s < 2 { cfg.ny } else { cfg.nx };
+            match &cfg.sides[s] {
+                Bc::Velocity { profile } => {
+                    if profile.len() != 1 && profile.len() != len {
+                        return Err(LbmError::Boundary {
+                            reason: "velocity profile length must be 1 or the side's cell count",
+                        });
+                    }
+                    if profile
+                        .iter()
+                        .any(|v| !(v[0].is_finite() && v[1].is_finite()))
+                    {
+                        return Err(LbmError::Boundary {
+                            reason: "velocity profile must be finite",
+                        });
+                    }
+                }
+                Bc::Pressure { dp } if !dp.is_finite() => {
+                    return Err(LbmError::Boundary {
+                        reason: "pressure must be finite",
+                    });
+                }
+                Bc::Wall { velocity } if !(velocity[0].is_finite() && velocity[1].is_finite()) => {
+                    return Err(LbmError::Boundary {
+                        reason: "wall velocity must be finite",
+                    });
+                }
+                _ => {}
+            }
+        }
+        let n = cfg.nx * cfg.ny;
+        let mut lat = Lattice {
+            omega: 1.0 / cfg.tau,
+            omega_m,
+            f: vec![T::default(); 9 * n],
+            g: vec![T::default(); 9 * n],
+            kind: vec![kind::FLUID; n],
+            owner: vec![NONE; n],
+            shares: BTreeMap::new(),
+            objects: Vec::new(),
+            col_edges: Vec::new(),
+            sources: BTreeMap::new(),
+            plan: vec![RowPlan::default(); cfg.ny],
+            gen_index: vec![NONE; n],
+            step: 0,
+            obj_forces: Vec::new(),
+            edge_forces: Vec::new(),
+            side_forces: [[0.0; 2]; 4],
+            cfg,
+        };
+        lat.rebuild_plan_rows(0, lat.cfg.ny);
+        Ok(lat)
+    }
+
+    /// Configuration.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+    /// Grid width.
+    pub fn nx(&self) -> usize {
+        self.cfg.nx
+    }
+    /// Grid height.
+    pub fn ny(&self) -> usize {
+        self.cfg.ny
+    }
+    /// Steps done.
+    pub fn time_step(&self) -> u64 {
+        self.step
+    }
+    /// Cell class of (x, y) (see [`kind`]).
+    pub fn cell_kind(&self, x: usize, y: usize) -> u8 {
+        self.kind[y * self.cfg.nx + x]
+    }
+    /// Per-object solid shares of a partially saturated cell (empty for fluid and solid cells).
+    pub fn shares(&self, x: usize, y: usize) -> &[SolidShare] {
+        self.shares
+            .get(&((y * self.cfg.nx + x) as u32))
+            .map(|v| v.as_slice())
+            .unwrap_or(&[])
+    }
+    /// Total solid fraction Σε of a cell (1 for solid cells).
+    pub fn solid_fraction(&self, x: usize, y: usize) -> f64 {
+        match self.cell_kind(x, y) {
+            kind::SOLID => 1.0,
+            _ => self.shares(x, y).iter().map(|s| s.eps).sum(),
+        }
+    }
+    /// The solid objects.
+    pub fn objects(&self) -> &[SolidObject] {
+        &self.objects
+    }
+    /// Bytes of distribution storage (both grids).
+    pub fn storage_bytes(&self) -> usize {
+        2 * self.f.len() * T::BYTES
+    }
+    /// Numbers of (active, partial) cells.
+    pub fn cell_counts(&self) -> (usize, usize) {
+        let a = self.kind.iter().filter(|&&k| k != kind::SOLID).count();
+        let p = self.kind.iter().filter(|&&k| k == kind::PARTIAL).count();
+        (a, p)
+    }
+
+    #[inline]
+    fn idx(&self, x: usize, y: usize, a: usize) -> usize {
+        (y * 9 + a) * self.cfg.nx + x
+    }
+
+    /// Sets every active cell to equilibrium at (δp, u) = `init(x, y)` (cell-centre coordinates
+    /// are (x + ½, y + ½)).
+    pub fn set_equilibrium(&mut self, init: impl Fn(usize, usize) -> (f64, [f64; 2])) {
+        for y in 0..self.cfg.ny {
+            for x in 0..self.cfg.nx {
+                if self.kind[y * self.cfg.nx + x] == kind::SOLID {
+                    continue;
+                }
+                let (dp, u) = init(x, y);
+                for a in 0..9 {
+                    let i = self.idx(x, y, a);
+                    self.f[i] = T::from_f64(feq(a, dp, u[0], u[1]));
+                }
+            }
+        }
+    }
+
+    /// Adds an injection source: total volume rate `rate` (lattice cells² per step, per unit
+    /// depth) spread equally over `cells`. Each step adds p0·rate/|cells| of fluid (Σδp) at rest
+    /// in each cell. Sources accumulate.
+    pub fn add_source(&mut self, cells: &[(usize, usize)], rate: f64) -> Result<(), LbmError> {
+        if !rate.is_finite() {
+            return Err(LbmError::InvalidParameter {
+                name: "rate",
+                value: rate,
+                reason: "must be finite",
+            });
+        }
+        if cells.is_empty() {
+            return Err(LbmError::InvalidParameter {
+                name: "cells",
+                value: 0.0,
+                reason: "a source needs at least one cell",
+            });
+        }
+        for &(x, y) in cells {
+            if x >= self.cfg.nx || y >= self.cfg.ny {
+                return Err(LbmError::CellOutOfRange {
+                    x,
+                    y,
+                    nx: self.cfg.nx,
+                    ny: self.cfg.ny,
+                });
+            }
+        }
+        let share = rate / cells.len() as f64;
+        let mut rows = Vec::new();
+        for &(x, y) in cells {
+            *self
+                .sources
+                .entry((y * self.cfg.nx + x) as u32)
+                .or_insert(0.0) += share;
+            rows.push(y);
+        }
+        for y in rows {
+            self.rebuild_plan_rows(y, y + 1);
+        }
+        Ok(())
+    }
+
+    /// Removes all sources.
+    pub fn clear_sources(&mut self) {
+        let rows: Vec<usize> = self
+            .sources
+            .keys()
+            .map(|&c| c as usize / self.cfg.nx)
+            .collect();
+        self.sources.clear();
+        for y in rows {
+            self.rebuild_plan_rows(y, y + 1);
+        }
+    }
+
+    // ------------------------------------------------------------------ geometry
+
+    fn build_col_edges(&self, obj: &SolidObject) -> Vec<Vec<u32>> {
+        let nx = self.cfg.nx;
+        let mut cols = vec![Vec::new(); nx];
+        for k in 0..obj.edge_count() {
+            let (a, b) = obj.edge(k);
+            let lo = a[0].min(b[0]).floor().max(0.0);
+            let hi = a[0].max(b[0]).floor().min(nx as f64 - 1.0);
+            if hi < 0.0 || lo > nx as f64 - 1.0 || lo > hi {
+                continue;
+            }
+            for c in (lo as usize)..=(hi as usize) {
+                cols[c].push(k as u32);
+            }
+        }
+        cols
+    }
+
+    fn nearest_edge(&self, o: usize, p: [f64; 2], x: usize, reach: usize) -> (usize, f64) {
+        let cols = &self.col_edges[o];
+        let lo = x.saturating_sub(reach);
+        let hi = (x + reach).min(self.cfg.nx - 1);
+        let mut cand: Vec<usize> = (lo..=hi)
+            .flat_map(|c| cols[c].iter().map(|&k| k as usize))
+            .collect();
+        cand.sort_unstable();
+        cand.dedup();
+        let obj = &self.objects[o];
+        let r = obj
+            .nearest_on_edges(p, cand.into_iter())
+            .filter(|r| r.2 <= reach as f64)
+            .or_else(|| obj.nearest_on_edges(p, 0..obj.edge_count()));
+        r.map(|(k, t, _)| (k, t)).unwrap_or((0, 0.0))
+    }
+
+    /// Replaces all solid objects and recomputes the solid fractions of every cell.
+    pub fn set_objects(&mut self, objects: Vec<SolidObject>) -> Result<GeometryUpdate, LbmError> {
+        self.objects = objects;
+        self.col_edges = self
+            .objects
+            .iter()
+            .map(|o| self.build_col_edges(o))
+            .collect();
+        self.obj_forces = vec![ObjectForce::default(); self.objects.len()];
+        self.edge_forces = self
+            .objects
+            .iter()
+            .map(|o| vec![[0.0; 2]; o.edge_count()])
+            .collect();
+        let n = self.cfg.nx * self.cfg.ny;
+        let all: Vec<u32> = (0..n as u32).collect();
+        Ok(self.recompute_cells(&all, true))
+    }
+
+    /// Adds one object (full recompute of the solid fractions).
+    pub fn add_object(&mut self, obj: SolidObject) -> Result<usize, LbmError> {
+        let mut objs = self.objects.clone();
+        objs.push(obj);
+        self.set_objects(objs)?;
+        Ok(self.objects.len() - 1)
+    }
+
+    /// Moves object `k` to a new shape (same vertex count or not) and recomputes the solid
+    /// fractions only for cells within 2 cells of the bounding boxes of its old and new edges.
+    /// Cells that become fully solid hand their fluid to their active neighbours; cells that
+    /// open are initialised at the mean pressure of their active neighbours and the solid
+    /// velocity. Valid while far-field cells do not change side (moves below ~1 cell per call).
+    pub fn update_object(
+        &mut self,
+        k: usize,
+        obj: SolidObject,
+    ) -> Result<GeometryUpdate, LbmError> {
+        if k >= self.objects.len() {
+            return Err(LbmError::Geometry {
+                object: k,
+                reason: "no such object",
+            });
+        }
+        let (nx, ny) = (self.cfg.nx as i64, self.cfg.ny as i64);
+        let mut mark = vec![false; (nx * ny) as usize];
+        for o in [&self.objects[k], &obj] {
+            for e in 0..o.edge_count() {
+                let (a, b) = o.edge(e);
+                let x0 = (a[0].min(b[0]).floor() as i64 - 2).max(0);
+                let x1 = (a[0].max(b[0]).floor() as i64 + 2).min(nx - 1);
+                let y0 = (a[1].min(b[1]).floor() as i64 - 2).max(0);
+                let y1 = (a[1].max(b[1]).floor() as i64 + 2).min(ny - 1);
+                for y in y0..=y1 {
+                    for x in x0..=x1 {
+                        mark[(y * nx + x) as usize] = true;
+                    }
+                }
+            }
+        }
+        self.col_edges[k] = self.build_col_edges(&obj);
+        self.objects[k] = obj;
+        self.edge_forces[k] = vec![[0.0; 2]; self.objects[k].edge_count()];
+        let cells: Vec<u32> = (0..mark.len() as u32)
+            .filter(|&c| mark[c as usize])
+            .collect();
+        Ok(self.recompute_cells(&cells, false))
+    }
+
+    fn recompute_cells(&mut self, cells: &[u32], full: bool) -> GeometryUpdate {
+        let nx = self.cfg.nx;
+        let tau = self.cfg.tau;
+        // per cell list of (object, eps)
+        let mut acc: Vec<(u32, u32, f64)> = Vec::new();
+        for (o, obj) in self.objects.iter().enumerate() {
+            let bb = obj.bbox();
+            let cols = &self.col_edges[o];
+            let visit = |c: u32, acc: &mut Vec<(u32, u32, f64)>| {
+                let (x, y) = (c as usize % nx, c as usize / nx);
+                let (cx, cy) = (x as f64, y as f64);
+                if cx + 1.0 < bb[0] || cx > bb[2] || cy + 1.0 < bb[1] || cy > bb[3] {
+                    return;
+                }
+                let e = obj.cell_area_with(&cols[x], cx, cy);
+                if e > 1e-12 {
+                    acc.push((c, o as u32, e));
+                }
+            };
+            if full {
+                let x0 = (bb[0].floor().max(0.0) as usize).min(nx - 1);
+                let x1 = (bb[2].floor().max(0.0) as usize).min(nx - 1);
+                let y0 = (bb[1].floor().max(0.0) as usize).min(self.cfg.ny - 1);
+                let y1 = (bb[3].floor().max(0.0) as usize).min(self.cfg.ny - 1);
+                for y in y0..=y1 {
+                    for x in x0..=x1 {
+                        visit((y * nx + x) as u32, &mut acc);
+                    }
+                }
+            } else {
+                for &c in cells {
+                    visit(c, &mut acc);
+                }
+            }
+        }
+        acc.sort_by_key(|t| (t.0, t.1));
+        // old state of the cells
+        let old_active: Vec<bool> = self.kind.iter().map(|&k| k != kind::SOLID).collect();
+        let mut upd = GeometryUpdate {
+            cells_recomputed: cells.len(),
+            ..Default::default()
+        };
+        let mut newk: Vec<(u32, u8, u32, Vec<SolidShare>)> = Vec::with_capacity(cells.len());
+        let mut ai = 0;
+        for &c in cells {
+            while ai < acc.len() && acc[ai].0 < c {
+                ai += 1;
+            }
+            let mut list: Vec<(u32, f64)> = Vec::new();
+            while ai < acc.len() && acc[ai].0 == c {
+                list.push((acc[ai].1, acc[ai].2));
+                ai += 1;
+            }
+            let tot: f64 = list.iter().map(|t| t.1).sum();
+            if tot > 1.0 {
+                for t in &mut list {
+                    t.1 /= tot;
+                }
+            }
+            let tot = tot.min(1.0);
+            if tot >= 1.0 - 1e-9 {
+                let own = list
+                    .iter()
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|t| t.0)
+                    .unwrap_or(0);
+                newk.push((c, kind::SOLID, own, Vec::new()));
+            } else if list.is_empty() {
+                newk.push((c, kind::FLUID, NONE, Vec::new()));
+            } else {
+                let (x, y) = (c as usize % nx, c as usize / nx);
+                let p = [x as f64 + 0.5, y as f64 + 0.5];
+                let sh = list
+                    .iter()
+                    .map(|&(o, e)| {
+                        let (edge, t) = self.nearest_edge(o as usize, p, x, 2);
+                        SolidShare {
+                            object: o,
+                            eps: e,
+                            b: weight(self.cfg.weighting, e, tau),
+                            v: self.objects[o as usize].velocity_on_edge(edge, t),
+                            edge: edge as u32,
+                        }
+                    })
+                    .collect();
+                newk.push((c, kind::PARTIAL, NONE, sh));
+            }
+        }
+        // apply
+        let mut closed = Vec::new();
+        let mut opened = Vec::new();
+        for (c, k, own, sh) in newk {
+            let ci = c as usize;
+            let was = old_active[ci];
+            self.kind[ci] = k;
+            self.owner[ci] = own;
+            if sh.is_empty() {
+                self.shares.remove(&c);
+            } else {
+                self.shares.insert(c, sh);
+            }
+            if was && k == kind::SOLID {
+                closed.push(ci);
+            } else if !was && k != kind::SOLID {
+                opened.push(ci);
+            }
+        }
+        let ny = self.cfg.ny;
+        let per_x = matches!(self.cfg.sides[0], Bc::Periodic);
+        let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
+        let nbrs = |c: usize| -> Vec<usize> {
+            let (x, y) = ((c % nx) as i64, (c / nx) as i64);
+            let mut v = Vec::new();
+            for e in E.iter().skip(1) {
+                let (mut sx, mut sy) = (x + e[0] as i64, y + e[1] as i64);
+                if per_x {
+                    sx = sx.rem_euclid(nx as i64);
+                }
+                if per_y {
+                    sy = sy.rem_euclid(ny as i64);
+                }
+                if sx >= 0 && sy >= 0 && sx < nx as i64 && sy < ny as i64 {
+                    v.push((sy * nx as i64 + sx) as usize);
+                }
+            }
+            v
+        };
+        // closed cells: hand their mass to new active neighbours
+        for &c in &closed {
+            let (x, y) = (c % nx, c / nx);
+            let m: f64 = (0..9).map(|a| self.f[self.idx(x, y, a)].to_f64()).sum();
+            let act: Vec<usize> = nbrs(c)
+                .into_iter()
+                .filter(|&n| self.kind[n] != kind::SOLID)
+                .collect();
+            if act.is_empty() {
+                upd.mass_lost += m;
+            } else {
+                let share = m / act.len() as f64;
+                for n in act {
+                    let (xn, yn) = (n % nx, n / nx);
+                    for a in 0..9 {
+                        let i = self.idx(xn, yn, a);
+                        self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * share);
+                    }
+                }
+            }
+            for a in 0..9 {
+                let i = self.idx(x, y, a);
+                self.f[i] = T::default();
+            }
+        }
+        // opened cells: neighbour pressure, solid velocity
+        for &c in &opened {
+            let (x, y) = (c % nx, c / nx);
+            let act: Vec<usize> = nbrs(c).into_iter().filter(|&n| old_active[n]).collect();
+            let dp = if act.is_empty() {
+                0.0
+            } else {
+                act.iter()
+                    .map(|&n| {
+                        (0..9)
+                            .map(|a| self.f[self.idx(n % nx, n / nx, a)].to_f64())
+                            .sum::<f64>()
+                    })
+                    .sum::<f64>()
+                    / act.len() as f64
+            };
+            let v = self
+                .shares
+                .get(&(c as u32))
+                .and_then(|s| s.iter().max_by(|a, b| a.eps.total_cmp(&b.eps)))
+                .map(|s| s.v)
+                .unwrap_or([0.0; 2]);
+            for a in 0..9 {
+                let i = self.idx(x, y, a);
+                self.f[i] = T::from_f64(feq(a, dp, v[0], v[1]));
+            }
+            upd.mass_created += dp;
+        }
+        upd.cells_closed = closed.len();
+        upd.cells_opened = opened.len();
+        // rebuild plan rows
+        if full {
+            self.rebuild_plan_rows(0, ny);
+        } else {
+            let mut rows: Vec<usize> = cells.iter().map(|&c| c as usize / nx).collect();
+            rows.sort_unstable();
+            rows.dedup();
+            let mut done = vec![false; ny];
+            for y in rows {
+                for yy in [y as i64 - 1, y as i64, y as i64 + 1] {
+                    let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
+                    if yy >= 0 && (yy as usize) < ny && !done[yy as usize] {
+                        done[yy as usize] = true;
+                        self.rebuild_plan_rows(yy as usize, yy as usize + 1);
+                    }
+                }
+            }
+        }
+        upd
+    }
+
+    // ------------------------------------------------------------------ plan
+
+    fn rebuild_plan_rows(&mut self, y0: usize, y1: usize) {
+        for y in y0..y1 {
+            let p = self.build_row(y);
+            for (i, gc) in p.cells.iter().enumerate() {
+                self.gen_index[y * self.cfg.nx + gc.x as usize] = i as u32;
+            }
+            self.plan[y] = p;
+        }
+    }
+
+    fn build_row(&self, y: usize) -> RowPlan {
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let per_x = matches!(self.cfg.sides[0], Bc::Periodic);
+        let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
+        let mut row = RowPlan::default();
+        let mut run_start: Option<usize> = None;
+        for x in 0..nx {
+            let c = y * nx + x;
+            // reset index
+            let k = self.kind[c];
+            let mut general =
+                k != kind::FLUID || x == 0 || x == nx - 1 || self.sources.contains_key(&(c as u32));
+            if !general {
+                if (!per_y && (y == 0 || y == ny - 1)) || ny == 1 {
+                    general = true;
+                } else {
+                    for e in E.iter().skip(1) {
+                        let sx = x as i64 - e[0] as i64;
+                        let sy = (y as i64 - e[1] as i64).rem_euclid(ny as i64);
+                        if self.kind[sy as usize * nx + sx as usize] == kind::SOLID {
+                            general = true;
+                            break;
+                        }
+                    }
+                }
+            }
+            if k != kind::SOLID && !general {
+                if run_start.is_none() {
+                    run_start = Some(x);
+                }
+                continue;
+            }
+            if let Some(s) = run_start.take() {
+                row.runs.push((s as u32, x as u32));
+            }
+            if k == kind::SOLID {
+                continue;
+            }
+            // general cell
+            let mut gc = GenCell {
+                x: x as u32,
+                src: [0; 9],
+                jump: [0; 9],
+                psm: (row.psm.len() as u32, 0),
+                links: (row.links.len() as u32, 0),
+                zh: 0,
+                eps: 0.0,
+                source: self.sources.get(&(c as u32)).copied().unwrap_or(0.0),
+            };
+            if let Some(sh) = self.shares.get(&(c as u32)) {
+                row.psm.extend_from_slice(sh);
+                gc.eps = sh.iter().map(|s| s.eps).sum();
+            }
+            gc.psm.1 = row.psm.len() as u32;
+            let mut zh_side: Option<usize> = None;
+            for a in 1..9 {
+                let e = E[a];
+                let mut sx = x as i64 - e[0] as i64;
+                let mut sy = y as i64 - e[1] as i64;
+                let out_x = if sx < 0 {
+                    Some(0)
+                } else if sx >= nx as i64 {
+                    Some(1)
+                } else {
+                    None
+                };
+                let out_y = if sy < 0 {
+                    Some(2)
+                } else if sy >= ny as i64 {
+                    Some(3)
+                } else {
+                    None
+                };
+                // walls take precedence, except for a diagonal that also leaves through a
+                // Zou–He side (corner): Zou–He sets it, so that the corner keeps its p and u
+                let is_zh = |s: usize| {
+                    matches!(self.cfg.sides[s], Bc::Pressure { .. } | Bc::Velocity { .. })
+                };
+                let corner_zh = [out_y, out_x].into_iter().flatten().any(is_zh);
+                let wall = [out_y, out_x]
+                    .into_iter()
+                    .flatten()
+                    .find(|&s| matches!(self.cfg.sides[s], Bc::Wall { .. }))
+                    .filter(|_| !corner_zh);
+                if let Some(s) = wall {
+                    let v = match self.cfg.sides[s] {
+                        Bc::Wall { velocity } => velocity,
+                        _ => [0.0; 2],
+                    };
+                    row.links.push(Link {
+                        dir: a as u8,
+                        v,
+                        target: SIDE_TARGET | s as u32,
+                        edge: 0,
+                    });
+                    gc.src[a] = BOUNCE;
+                    continue;
+                }
+                let mut unknown = None;
+                if let Some(s) = out_y {
+                    if matches!(self.cfg.sides[s], Bc::Wall { .. }) {
+                        // corner diagonal (wall + Zou–He): handled by the Zou–He side below
+                    } else if per_y {
+                        sy = sy.rem_euclid(ny as i64);
+                    } else {
+                        unknown = Some(s);
+                    }
+                }
+                if let Some(s) = out_x {
+                    if per_x {
+                        sx = sx.rem_euclid(nx as i64);
+                        gc.jump[a] = if s == 0 { 1 } else { -1 };
+                    } else if unknown.is_none() {
+                        unknown = Some(s);
+                    }
+                }
+                if let Some(s) = unknown {
+                    gc.src[a] = UNKNOWN;
+                    if zh_side.is_none() {
+                        zh_side = Some(s);
+                    }
+                    continue;
+                }
+                let sc = sy as usize * nx + sx as usize;
+                if self.kind[sc] == kind::SOLID {
+                    let own = self.owner[sc];
+                    let (v, edge) = if (own as usize) < self.objects.len() {
+                        let p = [sx as f64 + 0.5, sy as f64 + 0.5];
+                        let (edge, t) = self.nearest_edge(own as usize, p, sx as usize, 2);
+                        (
+                            self.objects[own as usize].velocity_on_edge(edge, t),
+                            edge as u32,
+                        )
+                    } else {
+                        ([0.0; 2], 0)
+                    };
+                    row.links.push(Link {
+                        dir: a as u8,
+                        v,
+                        target: if (own as usize) < self.objects.len() {
+                            own
+                        } else {
+                            NO_TARGET
+                        },
+                        edge,
+                    });
+                    gc.src[a] = BOUNCE;
+                } else {
+                    gc.src[a] = (sy as usize * 9 + a) * nx + sx as usize;
+                }
+            }
+            gc.src[0] = (y * 9) * nx + x;
+            gc.zh = zh_side.map(|s| s as u8 + 1).unwrap_or(0);
+            gc.links.1 = row.links.len() as u32;
+            row.cells.push(gc);
+        }
+        if let Some(s) = run_start.take() {
+            row.runs.push((s as u32, nx as u32));
+        }
+        row.forces = vec![[0.0; 2]; row.psm.len() + row.links.len()];
+        row
+    }
+
+    // ------------------------------------------------------------------ kernel
+
+    fn ctx(&self) -> Ctx<'_, T> {
+        Ctx {
+            src: &self.f,
+            nx: self.cfg.nx,
+            ny: self.cfg.ny,
+            omega: self.omega,
+            omega_m: self.omega_m,
+            trt: matches!(self.cfg.collision, Collision::Trt { .. }),
+            force: self.cfg.body_force,
+            has_force: self.cfg.body_force != [0.0, 0.0],
+            dpx: self.cfg.pressure_drop_x,
+            sides: &self.cfg.sides,
+            op: self.cfg.operator,
+        }
+    }
+
+    /// Advances one time step (fused pull stream + collide, rows in parallel on the current
+    /// rayon pool; results do not depend on the thread count), then sums the wall forces.
+    ///
+    /// Errors: [`LbmError::NonFinite`] with the first bad cell (lowest row, then column) if a
+    /// non-finite value appeared in this step. The state is then left as computed.
+    pub fn step(&mut self) -> Result<(), LbmError> {
+        let nx = self.cfg.nx;
+        {
+            let ctx = Ctx {
+                src: &self.f,
+                nx,
+                ny: self.cfg.ny,
+                omega: self.omega,
+                omega_m: self.omega_m,
+                trt: matches!(self.cfg.collision, Collision::Trt { .. }),
+                force: self.cfg.body_force,
+                has_force: self.cfg.body_force != [0.0, 0.0],
+                dpx: self.cfg.pressure_drop_x,
+                sides: &self.cfg.sides,
+                op: self.cfg.operator,
+            };
+            self.g
+                .par_chunks_mut(9 * nx)
+                .zip(self.plan.par_iter_mut())
+                .enumerate()
+                .for_each(|(y, (d, p))| ctx.row(y, d, p));
+        }
+        std::mem::swap(&mut self.f, &mut self.g);
+        self.step += 1;
+        if let Some(y) = self.plan.iter().position(|p| p.bad) {
+            for p in &mut self.plan {
+                p.bad = false;
+            }
+            let x = (0..nx)
+                .find(|&x| {
+                    self.kind[y * nx + x] != kind::SOLID
+                        && (0..9).any(|a| !self.f[self.idx(x, y, a)].to_f64().is_finite())
+                })
+                .unwrap_or(0);
+            return Err(LbmError::NonFinite {
+                x,
+                y,
+                step: self.step,
+            });
+        }
+        self.reduce_forces();
+        Ok(())
+    }
+
+    /// Runs `n` steps, stopping at the first error.
+    pub fn run(&mut self, n: u64) -> Result<(), LbmError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    fn reduce_forces(&mut self) {
+        for f in &mut self.obj_forces {
+            *f = ObjectForce::default();
+        }
+        for e in &mut self.edge_forces {
+            for v in e.iter_mut() {
+                *v = [0.0; 2];
+            }
+        }
+        self.side_forces = [[0.0; 2]; 4];
+        let nobj = self.objects.len();
+        for p in &self.plan {
+            let np = p.psm.len();
+            for (i, s) in p.psm.iter().enumerate() {
+                let f = p.forces[i];
+                let o = s.object as usize;
+                self.obj_forces[o].psm[0] += f[0];
+                self.obj_forces[o].psm[1] += f[1];
+                let e = &mut self.edge_forces[o][s.edge as usize];
+                e[0] += f[0];
+                e[1] += f[1];
+            }
+            for (i, l) in p.links.iter().enumerate() {
+                let f = p.forces[np + i];
+                if l.target & SIDE_TARGET != 0 && l.target != NO_TARGET {
+                    let s = (l.target & !SIDE_TARGET) as usize;
+                    self.side_forces[s][0] += f[0];
+                    self.side_forces[s][1] += f[1];
+                } else if (l.target as usize) < nobj {
+                    let o = l.target as usize;
+                    self.obj_forces[o].link[0] += f[0];
+                    self.obj_forces[o].link[1] += f[1];
+                    let e = &mut self.edge_forces[o][l.edge as usize];
+                    e[0] += f[0];
+                    e[1] += f[1];
+                }
+            }
+        }
+    }
+
+    /// Momentum-exchange force on each object in the last step (lattice units, per depth).
+    pub fn object_forces(&self) -> &[ObjectForce] {
+        &self.obj_forces
+    }
+    /// Momentum-exchange force of the last step on each edge of object `k` (PSM shares and
+    /// links attributed to the edge nearest to the cell centre).
+    pub fn edge_forces(&self, k: usize) -> &[[f64; 2]] {
+        &self.edge_forces[k]
+    }
+    /// Force of the last step on each bounce-back grid side (indexed by [`Side`]).
+    pub fn side_forces(&self) -> [[f64; 2]; 4] {
+        self.side_forces
+    }
+
+    // ------------------------------------------------------------------ diagnostics
+
+    fn gather(&self, x: usize, y: usize) -> Option<[f64; 9]> {
+        let c = y * self.cfg.nx + x;
+        if self.kind[c] == kind::SOLID {
+            return None;
+        }
+        let ctx = self.ctx();
+        let gi = self.gen_index[c];
+        let p = &self.plan[y];
+        if gi != NONE && (gi as usize) < p.cells.len() && p.cells[gi as usize].x as usize == x {
+            let gc = &p.cells[gi as usize];
+            let mut q = [0.0; 9];
+            ctx.gather_general(
+                y,
+                gc,
+                &p.links[gc.links.0 as usize..gc.links.1 as usize],
+                &mut q,
+                None,
+            );
+            Some(q)
+        } else {
+            let mut q = [0.0; 9];
+            for (a, qa) in q.iter_mut().enumerate() {
+                let sx = x as i64 - E[a][0] as i64;
+                let sy = (y as i64 - E[a][1] as i64).rem_euclid(self.cfg.ny as i64) as usize;
+                *qa = self.f[self.idx(sx as usize, sy, a)].to_f64();
+            }
+            Some(q)
+        }
+    }
+
+    /// Pre-collision state of cell (x, y); `None` for solid cells or out of range.
+    pub fn cell_state(&self, x: usize, y: usize) -> Option<CellState> {
+        if x >= self.cfg.nx || y >= self.cfg.ny {
+            return None;
+        }
+        let q = self.gather(x, y)?;
+        let eps = self.solid_fraction(x, y);
+        let fx = self.cfg.body_force[0] * (1.0 - eps);
+        let fy = self.cfg.body_force[1] * (1.0 - eps);
+        let dp: f64 = q.iter().sum();
+        let (mut jx, mut jy) = (0.0, 0.0);
+        for a in 0..9 {
+            jx += E[a][0] as f64 * q[a];
+            jy += E[a][1] as f64 * q[a];
+        }
+        let ux = 3.0 * jx + 0.5 * fx;
+        let uy = 3.0 * jy + 0.5 * fy;
+        let mut pi = [0.0; 3];
+        for a in 0..9 {
+            let n = 3.0 * (q[a] - feq(a, dp, ux, uy));
+            let (ex, ey) = (E[a][0] as f64, E[a][1] as f64);
+            pi[0] += ex * ex * n;
+            pi[1] += ex * ey * n;
+            pi[2] += ey * ey * n;
+        }
+        let k = -(1.0 - 0.5 * self.omega);
+        Some(CellState {
+            dp,
+            u: [ux, uy],
+            stress: [k * pi[0], k * pi[1], k * pi[2]],
+        })
+    }
+
+    /// Macroscopic fields of the whole grid.
+    pub fn fields(&self) -> Fields {
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let n = nx * ny;
+        let mut fl = Fields {
+            nx,
+            ny,
+            dp: vec![0.0; n],
+            ux: vec![0.0; n],
+            uy: vec![0.0; n],
+            kind: self.kind.clone(),
+        };
+        for y in 0..ny {
+            for x in 0..nx {
+                if let Some(s) = self.cell_state(x, y) {
+                    let c = y * nx + x;
+                    let sh = self.shares(x, y);
+                    let bt: f64 = sh.iter().map(|s| s.b).sum();
+                    let mut u = [(1.0 - bt) * s.u[0], (1.0 - bt) * s.u[1]];
+                    for s in sh {
+                        u[0] += s.b * s.v[0];
+                        u[1] += s.b * s.v[1];
+                    }
+                    fl.dp[c] = s.dp;
+                    fl.ux[c] = u[0];
+                    fl.uy[c] = u[1];
+                }
+            }
+        }
+        fl
+    }
+
+    /// Total fluid mass Σ δp over active cells (stored post-collision populations).
+    pub fn total_mass(&self) -> f64 {
+        let nx = self.cfg.nx;
+        let mut s = 0.0;
+        for y in 0..self.cfg.ny {
+            for x in 0..nx {
+                if self.kind[y * nx + x] != kind::SOLID {
+                    for a in 0..9 {
+                        s += self.f[self.idx(x, y, a)].to_f64();
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    /// Σ|p̃_α| stored in fully solid cells. Solid cells are inactive and hold no fluid, so this
+    /// stays 0 (the check that the rock does not fill up, reference notes §0.4).
+    pub fn fluid_in_solid_cells(&self) -> f64 {
+        let nx = self.cfg.nx;
+        let mut s = 0.0;
+        for y in 0..self.cfg.ny {
+            for x in 0..nx {
+                if self.kind[y * nx + x] == kind::SOLID {
+                    for a in 0..9 {
+                        s += self.f[self.idx(x, y, a)].to_f64().abs();
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    /// Volume flux (lattice units, per depth) through the face between columns x and x+1
+    /// (x = nx − 1: the periodic seam), counted from the populations that stream across it.
+    pub fn flux_through_column_face(&self, x: usize) -> f64 {
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
+        let x1 = (x + 1) % nx;
+        let mut s = 0.0;
+        for y in 0..ny {
+            for a in [1usize, 5, 8, 3, 6, 7] {
+                let ex = E[a][0];
+                let (from_x, to_x) = if ex > 0 { (x, x1) } else { (x1, x) };
+                let to_y = y as i64 + E[a][1] as i64;
+                let to_y = if per_y {
+                    to_y.rem_euclid(ny as i64)
+                } else {
+                    to_y
+                };
+                if to_y < 0 || to_y >= ny as i64 {
+                    continue;
+                }
+                let (cf, ct) = (y * nx + from_x, to_y as usize * nx + to_x);
+                if self.kind[cf] == kind::SOLID || self.kind[ct] == kind::SOLID {
+                    continue;
+                }
+                let mut q = self.f[self.idx(from_x, y, a)].to_f64();
+                if x == nx - 1 {
+                    q += ex as f64 * W[a] * self.cfg.pressure_drop_x;
+                }
+                s += ex as f64 * q;
+            }
+        }
+        3.0 * s
+    }
+
+    /// Face traction per edge of object `k`: ∫ (−δp n + σ'·n) ds along each edge, with δp and
+    /// the viscous stress σ' interpolated (bilinear over active cells, renormalised) at
+    /// `samples_per_cell` points per cell length; n points from the solid into the fluid.
+    /// Edges with no active cell nearby (not wetted) get zero.
+    pub fn face_forces(&self, k: usize, samples_per_cell: f64) -> Result<Vec<[f64; 2]>, LbmError> {
+        if k >= self.objects.len() {
+            return Err(LbmError::Geometry {
+                object: k,
+                reason: "no such object",
+            });
+        }
+        if !(samples_per_cell.is_finite() && samples_per_cell > 0.0) {
+            return Err(LbmError::InvalidParameter {
+                name: "samples_per_cell",
+                value: samples_per_cell,
+                reason: "must be finite and > 0",
+            });
+        }
+        let obj = &self.objects[k];
+        let (nx, ny) = (self.cfg.nx as i64, self.cfg.ny as i64);
+        let mut cache: BTreeMap<usize, Option<CellState>> = BTreeMap::new();
+        let mut out = vec![[0.0; 2]; obj.edge_count()];
+        for (e, o) in out.iter_mut().enumerate() {
+            let (a, b) = obj.edge(e);
+            let (n, len) = obj.edge_normal(e);
+            if len == 0.0 {
+                continue;
+            }
+            let m = (len * samples_per_cell).ceil().max(1.0) as usize;
+            let ds = len / m as f64;
+            for i in 0..m {
+                let t = (i as f64 + 0.5) / m as f64;
+                let px = a[0] + t * (b[0] - a[0]);
+                let py = a[1] + t * (b[1] - a[1]);
+                if px < 0.0 || py < 0.0 || px > nx as f64 || py > ny as f64 {
+                    continue; // outside the region of interest
+                }
+                // wetted only if a point 1e-3 cell off the face on the fluid side lies in no object
+                let probe = [px + 1e-3 * n[0], py + 1e-3 * n[1]];
+                if self.objects.iter().any(|o| o.contains(probe)) {
+                    continue;
+                }
+                let gx = px - 0.5;
+                let gy = py - 0.5;
+                let (i0, j0) = (gx.floor() as i64, gy.floor() as i64);
+                let (fx, fy) = (gx - i0 as f64, gy - j0 as f64);
+                let add =
+                    |ci: i64,
+                     cj: i64,
+                     w: f64,
+                     acc: &mut [f64; 5],
+                     cache: &mut BTreeMap<usize, Option<CellState>>| {
+                        if ci < 0 || cj < 0 || ci >= nx || cj >= ny || w <= 0.0 {
+                            return;
+                        }
+                        let c = (cj * nx + ci) as usize;
+                        let st = *cache
+                            .entry(c)
+                            .or_insert_with(|| self.cell_state(ci as usize, cj as usize));
+                        if let Some(s) = st {
+                            acc[4] += w;
+                            acc[0] += w * s.dp;
+                            acc[1] += w * s.stress[0];
+                            acc[2] += w * s.stress[1];
+                            acc[3] += w * s.stress[2];
+                        }
+                    };
+                let mut acc = [0.0; 5];
+                add(i0, j0, (1.0 - fx) * (1.0 - fy), &mut acc, &mut cache);
+                add(i0 + 1, j0, fx * (1.0 - fy), &mut acc, &mut cache);
+                add(i0, j0 + 1, (1.0 - fx) * fy, &mut acc, &mut cache);
+                add(i0 + 1, j0 + 1, fx * fy, &mut acc, &mut cache);
+                if acc[4] < 1e-9 {
+                    // fall back to the active cells of the 3x3 block around the point
+                    acc = [0.0; 5];
+                    let (ci, cj) = (px.floor() as i64, py.floor() as i64);
+                    for dj in -1..=1 {
+                        for di in -1..=1 {
+                            add(ci + di, cj + dj, 1.0, &mut acc, &mut cache);
+                        }
+                    }
+                }
+                let wsum = acc[4];
+                if wsum < 1e-9 {
+                    continue;
+                }
+                let dp = acc[0] / wsum;
+                let (sxx, sxy, syy) = (acc[1] / wsum, acc[2] / wsum, acc[3] / wsum);
+                o[0] += (-dp * n[0] + sxx * n[0] + sxy * n[1]) * ds;
+                o[1] += (-dp * n[1] + sxy * n[0] + syy * n[1]) * ds;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Mach number, pressure excursion and warnings of the current state.
+    pub fn summary(&self, limits: &Limits) -> Result<RunSummary, LbmError> {
+        let f = self.fields();
+        let mut umax: f64 = 0.0;
+        let mut dmax: f64 = 0.0;
+        for c in 0..f.dp.len() {
+            if f.kind[c] == kind::SOLID {
+                continue;
+            }
+            let u = (f.ux[c] * f.ux[c] + f.uy[c] * f.uy[c]).sqrt();
+            umax = if u.is_nan() { f64::NAN } else { umax.max(u) };
+            dmax = if f.dp[c].is_nan() {
+                f64::NAN
+            } else {
+                dmax.max(f.dp[c].abs())
+            };
+        }
+        let limits = check_limits(umax * 3f64.sqrt(), dmax / P0, self.cfg.tau, limits)?;
+        let (a, p) = self.cell_counts();
+        Ok(RunSummary {
+            step: self.step,
+            active_cells: a,
+            partial_cells: p,
+            limits,
+        })
+    }
+}
+
+struct Ctx<'a, T: Real> {
+    src: &'a [T],
+    nx: usize,
+    ny: usize,
+    omega: f64,
+    omega_m: f64,
+    trt: bool,
+    force: [f64; 2],
+    has_force: bool,
+    dpx: f64,
+    sides: &'a [Bc; 4],
+    op: SolidOperator,
+}
+
+#[inline(always)]
+fn collide_fluid(
+    f: &[f64; 9],
+    ux: f64,
+    uy: f64,
+    dp: f64,
+    om: f64,
+    om_m: f64,
+    trt: bool,
+) -> ([f64; 9], [f64; 9]) {
+    // returns (feq, Ω_fluid) with Ω_fluid the relaxation increment to subtract
+    let base = dp - 0.5 * (ux * ux + uy * uy);
+    let w1 = 1.0 / 9.0;
+    let w5 = 1.0 / 36.0;
+    let u5 = ux + uy;
+    let u6 = uy - ux;
+    let fe = [
+        4.0 / 9.0 * base,
+        w1 * (base + ux + 1.5 * ux * ux),
+        w1 * (base + uy + 1.5 * uy * uy),
+        w1 * (base - ux + 1.5 * ux * ux),
+        w1 * (base - uy + 1.5 * uy * uy),
+        w5 * (base + u5 + 1.5 * u5 * u5),
+        w5 * (base + u6 + 1.5 * u6 * u6),
+        w5 * (base - u5 + 1.5 * u5 * u5),
+        w5 * (base - u6 + 1.5 * u6 * u6),
+    ];
+    let mut om_f = [0.0; 9];
+    if trt {
+        let n: [f64; 9] = std::array::from_fn(|a| f[a] - fe[a]);
+        for a in 0..9 {
+            let b = OPP[a];
+            om_f[a] = om * 0.5 * (n[a] + n[b]) + om_m * 0.5 * (n[a] - n[b]);
+        }
+    } else {
+        for a in 0..9 {
+            om_f[a] = om * (f[a] - fe[a]);
+        }
+    }
+    (fe, om_f)
+}
+
+#[inline(always)]
+fn guo(ux: f64, uy: f64, fx: f64, fy: f64, om: f64, om_m: f64, out: &mut [f64; 9]) {
+    let mut s = [0.0; 9];
+    for a in 0..9 {
+        let (ex, ey) = (E[a][0] as f64, E[a][1] as f64);
+        let eu = ex * ux + ey * uy;
+        let ef = ex * fx + ey * fy;
+        s[a] = W[a] * ((ex - ux) * fx + (ey - uy) * fy + 3.0 * eu * ef);
+    }
+    for a in 0..9 {
+        let b = OPP[a];
+        out[a] += (1.0 - 0.5 * om) * 0.5 * (s[a] + s[b]) + (1.0 - 0.5 * om_m) * 0.5 * (s[a] - s[b]);
+    }
+}
+
+impl<T: Real> Ctx<'_, T> {
+    fn row(&self, y: usize, drow: &mut [T], p: &mut RowPlan) {
+        let mut acc = 0.0;
+        for &(x0, x1) in &p.runs {
+            acc += match (self.has_force, self.trt) {
+                (false, false) => self.fast_run::<false, false>(y, x0 as usize, x1 as usize, drow),
+                (true, false) => self.fast_run::<true, false>(y, x0 as usize, x1 as usize, drow),
+                (false, true) => self.fast_run::<false, true>(y, x0 as usize, x1 as usize, drow),
+                (true, true) => self.fast_run::<true, true>(y, x0 as usize, x1 as usize, drow),
+            };
+        }
+        let mut bad = !acc.is_finite();
+        let RowPlan {
+            cells,
+            psm,
+            links,
+            forces,
+            ..
+        } = p;
+        let np = psm.len();
+        for gc in cells.iter() {
+            let ok = self.general(
+                y,
+                gc,
+                &psm[gc.psm.0 as usize..gc.psm.1 as usize],
+                &links[gc.links.0 as usize..gc.links.1 as usize],
+                drow,
+                forces,
+                np,
+            );
+            bad |= !ok;
+        }
+        p.bad = bad;
+    }
+
+    #[inline(always)]
+    fn fast_run<const FORCE: bool, const TRT: bool>(
+        &self,
+        y: usize,
+        x0: usize,
+        x1: usize,
+        drow: &mut [T],
+    ) -> f64 {
+        let nx = self.nx;
+        let ny = self.ny;
+        let n = x1 - x0;
+        let s: [&[T]; 9] = std::array::from_fn(|a| {
+            let ys = (y as i64 - E[a][1] as i64).rem_euclid(ny as i64) as usize;
+            let st = ((ys * 9 + a) * nx + x0) as i64 - E[a][0] as i64;
+            &self.src[st as usize..st as usize + n]
+        });
+        let [s0, s1, s2, s3, s4, s5, s6, s7, s8] = s;
+        let mut it = drow.chunks_exact_mut(nx);
+        let mut nd = || -> &mut [T] { &mut it.next().expect("row has 9 direction blocks")[x0..x1] };
+        let (d0, d1, d2, d3, d4, d5, d6, d7, d8) =
+            (nd(), nd(), nd(), nd(), nd(), nd(), nd(), nd(), nd());
+        let (s0, s1, s2, s3, s4, s5, s6, s7, s8) = (
+            &s0[..n],
+            &s1[..n],
+            &s2[..n],
+            &s3[..n],
+            &s4[..n],
+            &s5[..n],
+            &s6[..n],
+            &s7[..n],
+            &s8[..n],
+        );
+        let (d0, d1, d2, d3, d4, d5, d6, d7, d8) = (
+            &mut d0[..n],
+            &mut d1[..n],
+            &mut d2[..n],
+            &mut d3[..n],
+            &mut d4[..n],
+            &mut d5[..n],
+            &mut d6[..n],
+            &mut d7[..n],
+            &mut d8[..n],
+        );
+        let (om, om_m) = (self.omega, self.omega_m);
+        let (fx, fy) = (self.force[0], self.force[1]);
+        let mut acc = 0.0;
+        for i in 0..n {
+            let f = [
+                s0[i].to_f64(),
+                s1[i].to_f64(),
+                s2[i].to_f64(),
+                s3[i].to_f64(),
+                s4[i].to_f64(),
+                s5[i].to_f64(),
+                s6[i].to_f64(),
+                s7[i].to_f64(),
+                s8[i].to_f64(),
+            ];
+            let dp = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8];
+            let jx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
+            let jy = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
+            let (ux, uy) = if FORCE {
+                (3.0 * jx + 0.5 * fx, 3.0 * jy + 0.5 * fy)
+            } else {
+                (3.0 * jx, 3.0 * jy)
+            };
+            let (_, omf) = collide_fluid(&f, ux, uy, dp, om, om_m, TRT);
+            let mut post: [f64; 9] = std::array::from_fn(|a| f[a] - omf[a]);
+            if FORCE {
+                guo(ux, uy, fx, fy, om, om_m, &mut post);
+            }
+            // any non-finite output makes the row sum non-finite (checked after the row)
+            acc += post[0]
+                + post[1]
+                + post[2]
+                + post[3]
+                + post[4]
+                + post[5]
+                + post[6]
+                + post[7]
+                + post[8];
+            d0[i] = T::from_f64(post[0]);
+            d1[i] = T::from_f64(post[1]);
+            d2[i] = T::from_f64(post[2]);
+            d3[i] = T::from_f64(post[3]);
+            d4[i] = T::from_f64(post[4]);
+            d5[i] = T::from_f64(post[5]);
+            d6[i] = T::from_f64(post[6]);
+            d7[i] = T::from_f64(post[7]);
+            d8[i] = T::from_f64(post[8]);
+        }
+        acc
+    }
+
+    /// Gathers the pre-collision populations of a general cell; writes link forces if asked.
+    fn gather_general(
+        &self,
+        y: usize,
+        gc: &GenCell,
+        links: &[Link],
+        q: &mut [f64; 9],
+        mut lf: Option<&mut [[f64; 2]]>,
+    ) {
+        let nx = self.nx;
+        let x = gc.x as usize;
+        let own = |a: usize| self.src[(y * 9 + a) * nx + x].to_f64();
+        let mut unknown = 0u16;
+        for a in 0..9 {
+            let s = gc.src[a];
+            if s == UNKNOWN {
+                unknown |= 1 << a;
+            } else if s != BOUNCE {
+                q[a] = self.src[s].to_f64() + gc.jump[a] as f64 * W[a] * self.dpx;
+            }
+        }
+        for (k, l) in links.iter().enumerate() {
+            let a = l.dir as usize;
+            let (ex, ey) = (E[a][0] as f64, E[a][1] as f64);
+            let qs = own(OPP[a]);
+            q[a] = qs + 2.0 * W[a] * (ex * l.v[0] + ey * l.v[1]);
+            if let Some(lf) = lf.as_deref_mut() {
+                let m = -3.0 * (qs + q[a]);
+                lf[k] = [m * ex, m * ey];
+            }
+        }
+        if gc.zh != 0 {
+            let side = gc.zh as usize - 1;
+            let nv = normal(side);
+            let (mut sp, mut so) = (0.0, 0.0);
+            for a in 0..9 {
+                let en = E[a][0] * nv[0] + E[a][1] * nv[1];
+                if en == 0 {
+                    sp += q[a];
+                } else if en < 0 {
+                    so += q[a];
+                }
+            }
+            let (u, un) = match &self.sides[side] {
+                Bc::Pressure { dp } => {
+                    let un = 3.0 * (dp - sp - 2.0 * so);
+                    ([un * nv[0] as f64, un * nv[1] as f64], un)
+                }
+                Bc::Velocity { profile } => {
+                    let along = if side < 2 { y } else { x };
+                    let u = if profile.len() == 1 {
+                        profile[0]
+                    } else {
+                        profile[along]
+                    };
+                    (u, u[0] * nv[0] as f64 + u[1] * nv[1] as f64)
+                }
+                _ => ([0.0; 2], 0.0),
+            };
+            for a in 1..9 {
+                if unknown & (1 << a) == 0 {
+                    continue;
+                }
+                let en = E[a][0] * nv[0] + E[a][1] * nv[1];
+                if en != 1 {
+                    continue;
+                }
+                let t = [E[a][0] - nv[0], E[a][1] - nv[1]];
+                if t == [0, 0] {
+                    q[a] = q[OPP[a]] + 2.0 / 9.0 * un;
+                } else {
+                    let ut = u[0] * t[0] as f64 + u[1] * t[1] as f64;
+                    let tp = dir_of(t[0], t[1]);
+                    let tm = dir_of(-t[0], -t[1]);
+                    q[a] = q[OPP[a]] + un / 18.0 + ut / 6.0 - 0.5 * (q[tp] - q[tm]);
+                }
+                unknown &= !(1 << a);
+            }
+        }
+        if unknown != 0 {
+            for a in 1..9 {
+                if unknown & (1 << a) != 0 {
+                    q[a] = own(OPP[a]);
+                }
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn general(
+        &self,
+        y: usize,
+        gc: &GenCell,
+        psm: &[SolidShare],
+        links: &[Link],
+        drow: &mut [T],
+        forces: &mut [[f64; 2]],
+        np: usize,
+    ) -> bool {
+        let nx = self.nx;
+        let x = gc.x as usize;
+        let mut q = [0.0; 9];
+        // link force slots start at np + links.0 (row-level link index)
+        let l0 = np + gc.links.0 as usize;
+        self.gather_general(
+            y,
+            gc,
+            links,
+            &mut q,
+            Some(&mut forces[l0..l0 + links.len()]),
+        );
+        let dp: f64 = q.iter().sum();
+        let jx = q[1] - q[3] + q[5] - q[6] - q[7] + q[8];
+        let jy = q[2] - q[4] + q[5] + q[6] - q[7] - q[8];
+        let wf = 1.0 - gc.eps;
+        let (fx, fy) = (self.force[0] * wf, self.force[1] * wf);
+        let ux = 3.0 * jx + 0.5 * fx;
+        let uy = 3.0 * jy + 0.5 * fy;
+        let (fe, omf) = collide_fluid(&q, ux, uy, dp, self.omega, self.omega_m, self.trt);
+        let bt: f64 = psm.iter().map(|s| s.b).sum();
+        let mut post: [f64; 9] = std::array::from_fn(|a| q[a] - (1.0 - bt) * omf[a]);
+        for (k, s) in psm.iter().enumerate() {
+            let mut om_s = [0.0; 9];
+            for a in 0..9 {
+                let b = OPP[a];
+                om_s[a] = match self.op {
+                    SolidOperator::NobleTorczynski => {
+                        (q[b] - fe[b]) - (q[a] - feq(a, dp, s.v[0], s.v[1]))
+                    }
+                    SolidOperator::SolidFrame => {
+                        (q[b] - feq(b, dp, s.v[0], s.v[1])) - (q[a] - feq(a, dp, s.v[0], s.v[1]))
+                    }
+                    SolidOperator::SeedPrinted => q[b] - q[a] + feq(b, dp, s.v[0], s.v[1]) - fe[b],
+                };
+            }
+            let (mut mx, mut my) = (0.0, 0.0);
+            for a in 0..9 {
+                post[a] += s.b * om_s[a];
+                mx += E[a][0] as f64 * om_s[a];
+                my += E[a][1] as f64 * om_s[a];
+            }
+            forces[gc.psm.0 as usize + k] = [-3.0 * s.b * mx, -3.0 * s.b * my];
+        }
+        if self.has_force {
+            guo(ux, uy, fx, fy, self.omega, self.omega_m, &mut post);
+        }
+        if gc.source != 0.0 {
+            for a in 0..9 {
+                post[a] += W[a] * P0 * gc.source;
+            }
+        }
+        let mut sum = 0.0;
+        for a in 0..9 {
+            drow[a * nx + x] = T::from_f64(post[a]);
+            sum += post[a];
+        }
+        sum.is_finite() && ux.is_finite() && uy.is_finite()
+    }
+}

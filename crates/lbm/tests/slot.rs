@@ -1,0 +1,244 @@
+//! Slots: static opening load, fluid kept in a closed slot (no leakage), geometric
+//! conservation of an opening slot, and the tapered slot against the cubic law.
+mod common;
+use common::run_to_steady;
+use hydrofrac_lbm::*;
+
+/// Upper and lower rock around a rectangular void [x0, x1] × [y0, y1], split at the
+/// mid-plane ym; outside the void the two objects meet along y = ym.
+fn closed_slot_objects(
+    nx: usize,
+    ny: usize,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    vy: f64,
+) -> Vec<SolidObject> {
+    let ym = 0.5 * (y0 + y1);
+    let (l, r, t, b) = (-1.0, nx as f64 + 1.0, ny as f64 + 1.0, -1.0);
+    let upper = vec![
+        [l, ym],
+        [x0, ym],
+        [x0, y1],
+        [x1, y1],
+        [x1, ym],
+        [r, ym],
+        [r, t],
+        [l, t],
+    ];
+    let lower = vec![
+        [l, ym],
+        [l, b],
+        [r, b],
+        [r, ym],
+        [x1, ym],
+        [x1, y0],
+        [x0, y0],
+        [x0, ym],
+    ];
+    vec![
+        SolidObject::rigid(upper, [0.0, vy]).unwrap(),
+        SolidObject::rigid(lower, [0.0, -vy]).unwrap(),
+    ]
+}
+
+#[test]
+fn pressurised_slot_at_rest_face_traction_carries_p_times_l() {
+    // At rest with uniform δp the state is exactly steady; the face traction integrates the
+    // sampled pressure, so it must give δp·L to round-off (1e-6 is the issue's bound).
+    // The PSM operator alone carries nothing (Ω^s = 0 at rest): the momentum exchange puts the
+    // static load on the bounce-back links of the fully solid cells instead.
+    let (nx, ny) = (48, 24);
+    let (x0, x1, y0, y1) = (8.3, 39.7, 9.25, 14.6);
+    let dp = 0.004;
+    let mut lat: Lattice = Lattice::new(Config::new(nx, ny, 0.8)).unwrap();
+    lat.set_objects(closed_slot_objects(nx, ny, x0, x1, y0, y1, 0.0))
+        .unwrap();
+    lat.set_equilibrium(|_, _| (dp, [0.0; 2]));
+    lat.run(200).unwrap();
+    let l = x1 - x0;
+    for (k, sign) in [(0usize, 1.0), (1, -1.0)] {
+        let ff = lat.face_forces(k, 4.0).unwrap();
+        let fy: f64 = ff.iter().map(|f| f[1]).sum();
+        let fx: f64 = ff.iter().map(|f| f[0]).sum();
+        let rel = (fy - sign * dp * l).abs() / (dp * l);
+        let mem = lat.object_forces()[k];
+        println!(
+            "object {k}: traction fy/(dp L) = {:.9}, fx = {fx:.1e}; MEM psm fy = {:.2e}, link fy/(dp L) = {:.6}",
+            fy / (dp * l),
+            mem.psm[1],
+            mem.link[1] / (dp * l)
+        );
+        assert!(rel < 1e-6, "object {k}: traction {fy} vs {}", sign * dp * l);
+        assert!(fx.abs() < 1e-6 * dp * l);
+        assert!(mem.psm[1].abs() < 1e-12 * dp * l, "Ω^s must vanish at rest");
+    }
+}
+
+#[test]
+fn closed_slot_keeps_its_fluid_for_ten_thousand_steps() {
+    // A closed slot with sub-cell walls and an initial pressure gradient sloshes for 10^4
+    // steps. Fully solid cells are inactive: nothing may enter them (< 1e-6 of the slot's
+    // fluid), and the slot's fluid Σδp is conserved to round-off (1e-10 relative over 10^4
+    // steps of ~1e3 cells each).
+    let (nx, ny) = (48, 24);
+    let mut lat: Lattice = Lattice::new(Config::new(nx, ny, 0.7)).unwrap();
+    lat.set_objects(closed_slot_objects(nx, ny, 6.4, 41.7, 9.3, 14.8, 0.0))
+        .unwrap();
+    lat.set_equilibrium(|x, _| (0.002 + 0.002 * (x as f64 / nx as f64), [0.0; 2]));
+    let m0 = lat.total_mass();
+    lat.run(10_000).unwrap();
+    let m1 = lat.total_mass();
+    let in_solid = lat.fluid_in_solid_cells();
+    println!(
+        "slot mass drift {:.2e}, fluid in solid {in_solid:.2e}",
+        (m1 - m0) / m0
+    );
+    assert!(in_solid < 1e-6 * m0);
+    assert!(((m1 - m0) / m0).abs() < 1e-10);
+}
+
+#[test]
+fn opening_slot_pressure_drop_matches_volume_change() {
+    // Walls of a closed (x-periodic) slot move apart at v each for T steps, then stop; after
+    // the acoustic transient δp/(ρ0 c_s²) = δp/p0 must equal −ΔV/V (linearised mass
+    // conservation) within 1 % of ΔV/V. ΔV/V = 1 % here. PSM counts partial cells with their
+    // full compressible volume, so the measured ratio is ≈ −ΔV/(V + ~2 cells): 300 cells
+    // across keep that below 1 % (0.9 % measured; 1.0 % at 200, 1.4 % at 100).
+    let ny = 330;
+    let (a0, h0) = (14.3, 300.0);
+    let v = 3e-4;
+    let steps = 5000u64;
+    let mut lat: Lattice = Lattice::new(Config::new(1, ny, 0.8)).unwrap();
+    let objs = |a: f64, b: f64, vv: f64| {
+        (
+            SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0, -vv]).unwrap(),
+            SolidObject::rectangle(-1.0, b, 2.0, ny as f64 + 1.0, [0.0, vv]).unwrap(),
+        )
+    };
+    let (lo, hi) = objs(a0, a0 + h0, v);
+    lat.set_objects(vec![lo, hi]).unwrap();
+    let mut opened = 0;
+    for k in 1..=steps {
+        let s = v * k as f64;
+        let vv = if k == steps { 0.0 } else { v };
+        let (lo, hi) = objs(a0 - s, a0 + h0 + s, vv);
+        opened += lat.update_object(0, lo).unwrap().cells_opened;
+        opened += lat.update_object(1, hi).unwrap().cells_opened;
+        lat.step().unwrap();
+    }
+    // let the pressure waves decay with the walls at rest
+    lat.run(2_000).unwrap();
+    let f = lat.fields();
+    let (mut s, mut n) = (0.0, 0.0);
+    for y in 0..ny {
+        if f.kind[y] == kind::FLUID {
+            s += f.dp[y];
+            n += 1.0;
+        }
+    }
+    let dp_over_p0 = s / n / (1.0 / 3.0);
+    let dv_over_v = 2.0 * v * steps as f64 / h0;
+    let rel = (dp_over_p0 + dv_over_v).abs() / dv_over_v;
+    println!(
+        "opening slot: dp/p0 = {dp_over_p0:.5e}, -dV/V = {:.5e}, rel {rel:.3}, opened {opened}",
+        -dv_over_v
+    );
+    assert!(opened >= 2, "walls should cross cell faces");
+    assert!(rel < 0.01, "dp/p0 {dp_over_p0} vs {}", -dv_over_v);
+}
+
+/// Tapered slot between two PSM walls, aperture w(x) linear from w0 at x = 0 to w1 at nx,
+/// Zou–He pressure at both ends. Returns (Q/Q_cubic, F_upper/F_cubic).
+fn tapered(w0: f64, w1: f64, nx: usize, tau: f64, collision: Collision) -> (f64, f64) {
+    let ny = (w0.ceil() as usize) + 6;
+    let yc = ny as f64 / 2.0;
+    let w = |x: f64| w0 + (w1 - w0) * x / nx as f64;
+    let nu = (tau - 0.5) / 3.0;
+    let dp = 0.002;
+    let mut cfg = Config::new(nx, ny, tau)
+        .with_side(Side::West, Bc::Pressure { dp })
+        .with_side(Side::East, Bc::Pressure { dp: 0.0 });
+    cfg.collision = collision;
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    let (l, r) = (-1.0, nx as f64 + 1.0);
+    let top = ny as f64 + 2.0;
+    lat.set_objects(vec![
+        SolidObject::rigid(
+            vec![
+                [l, yc + w(l) / 2.0],
+                [r, yc + w(r) / 2.0],
+                [r, top],
+                [l, top],
+            ],
+            [0.0; 2],
+        )
+        .unwrap(),
+        SolidObject::rigid(
+            vec![
+                [l, yc - w(l) / 2.0],
+                [l, -2.0],
+                [r, -2.0],
+                [r, yc - w(r) / 2.0],
+            ],
+            [0.0; 2],
+        )
+        .unwrap(),
+    ])
+    .unwrap();
+    run_to_steady(&mut lat, 500, 1e-8, 400_000).unwrap();
+    // cubic law: Q = Δp / ∫ 12ν/w³ dx between the pressure nodes (cell centres 0.5 … nx−0.5)
+    let m = 20_000;
+    let (xa, xb) = (0.5, nx as f64 - 0.5);
+    let h = (xb - xa) / m as f64;
+    let resist: f64 = (0..m)
+        .map(|i| 12.0 * nu / w(xa + (i as f64 + 0.5) * h).powi(3) * h)
+        .sum();
+    let q_cl = dp / resist;
+    let q = lat.flux_through_column_face(nx / 2);
+    // cubic-law pressure along the face, integrated over the region of interest [0, nx]
+    let mut fy_cl = 0.5 * dp; // x ∈ [0, 0.5]: p = Δp
+    let mut acc = 0.0;
+    for i in 0..m {
+        let x = xa + (i as f64 + 0.5) * h;
+        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
+        let p = dp - q_cl * acc;
+        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
+        fy_cl += p * h;
+    }
+    let fy: f64 = lat.face_forces(0, 2.0).unwrap().iter().map(|f| f[1]).sum();
+    (q / q_cl, fy / fy_cl)
+}
+
+#[test]
+fn tapered_slot_flux_and_wall_load_follow_cubic_law() {
+    // Aperture 10 → 4 cells (slope 0.0375): lubrication holds to O(slope²); the PSM wall
+    // offset (≤ 0.1 cell, τ-dependent) on the narrow end sets the error. Issue bound 5 % for
+    // flux and wall load. Narrower ends are measured (not passed) in the next test.
+    for tau in [0.6, 0.8] {
+        let (qr, fr) = tapered(10.0, 4.0, 160, tau, Collision::Bgk);
+        println!("taper 10->4 tau {tau}: Q/Q_cl = {qr:.4}, F/F_cl = {fr:.4}");
+        assert!((qr - 1.0).abs() < 0.05, "flux ratio {qr}");
+        assert!((fr - 1.0).abs() < 0.05, "load ratio {fr}");
+    }
+}
+
+#[test]
+#[cfg_attr(not(feature = "slow-tests"), ignore)]
+fn tapered_slot_below_one_cell_is_measured() {
+    // Aperture 10 → 0.5 cell (the crack tip): the last ~50 cells are narrower than one cell.
+    // PSM cannot resolve a parabola there; the measured flux ratio is documented in
+    // docs/validation/lbm.md. The flow must stay finite and positive.
+    // Measured (docs/validation/lbm.md): 10→2: Q/Q_cl = 1.056 (τ 0.6), 1.165 (0.8), 1.30 (1.0);
+    // 10→0.5: 3.6 at τ = 0.8 — sub-cell gaps are far more permeable than w³/12.
+    for w1 in [2.0, 1.0, 0.5] {
+        let (qr, fr) = tapered(10.0, w1, 160, 0.8, Collision::Bgk);
+        println!("taper 10->{w1}: Q/Q_cl = {qr:.4}, F/F_cl = {fr:.4}");
+        assert!(
+            qr.is_finite() && qr > 1.0,
+            "sub-cell ends over-predict the flux: {qr}"
+        );
+        assert!(fr.is_finite() && fr > 0.0);
+    }
+}

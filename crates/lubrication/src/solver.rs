@@ -1,0 +1,857 @@
+//! The finite-volume lubrication solver.
+
+// Structure-of-arrays loops index several per-cell arrays by the same cell number.
+#![allow(clippy::needless_range_loop)]
+
+use crate::error::{LubricationError, finite, non_negative, positive};
+use crate::fluid::{Fluid, inverse_cube_integral};
+
+/// Where fluid is injected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Well {
+    /// Symmetric half model: the path starts at the well (station 0 is the symmetry plane, a
+    /// no-flow boundary) and cell 0 receives half the total rate, Q/2.
+    SymmetryPlane,
+    /// Full model: the well sits at interior station `k`; each of the two wings (cells k−1 and k)
+    /// receives Q/2.
+    Station(usize),
+    /// No injection (rates passed to [`LubricationSolver::step`] must then be 0).
+    None,
+}
+
+/// Condition at one end of the path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Boundary {
+    /// No flow (a crack tip, or the symmetry plane of a half model).
+    Closed,
+    /// Prescribed fluid pressure (Pa) at the end station (an outlet; used by slot tests).
+    Pressure(f64),
+}
+
+/// How the fluid front is modelled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FrontModel {
+    /// Zero lag (default): every open cell is full of fluid; the front is the crack tip.
+    ZeroLag,
+    /// Fluid lag: a cell whose pressure would fall below `cavitation_pressure` (Pa) is held at
+    /// that pressure and only partly filled; the front lies inside the first partly filled cell.
+    Lag {
+        /// Pressure of the lag zone (vapour or pore pressure, absolute, Pa).
+        cavitation_pressure: f64,
+    },
+}
+
+/// Static description of the path and the fluid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LubricationConfig {
+    /// Arc lengths s₀ < s₁ < … of the crack-face node stations (m). Cell i spans [sᵢ, sᵢ₊₁].
+    pub stations: Vec<f64>,
+    /// The fluid.
+    pub fluid: Fluid,
+    /// The well.
+    pub well: Well,
+    /// Condition at station 0.
+    pub start: Boundary,
+    /// Condition at the last station.
+    pub end: Boundary,
+    /// Front model.
+    pub front: FrontModel,
+}
+
+impl LubricationConfig {
+    /// A closed path with the given well, zero lag.
+    pub fn new(stations: Vec<f64>, fluid: Fluid, well: Well) -> Self {
+        Self {
+            stations,
+            fluid,
+            well,
+            start: Boundary::Closed,
+            end: Boundary::Closed,
+            front: FrontModel::ZeroLag,
+        }
+    }
+}
+
+/// Apertures handed over by the solid, at the end of the coming step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Apertures<'a> {
+    /// One opening per station (m); linear along each cell. Negative values count as closed.
+    Stations(&'a [f64]),
+    /// One opening per cell (m); constant along each cell. Negative values count as closed.
+    Cells(&'a [f64]),
+}
+
+/// The solid's geometry for one fluid step.
+///
+/// `compliance` (optional, m/Pa, same layout as the apertures) tells the fluid how the apertures
+/// will respond to a change of its pressure before the solid sees it: Δw = c·Δp̄, with Δp̄ the
+/// length-weighted mean pressure change of the cells adjacent to a station (or of the cell).
+/// For an explicit solid with lumped masses this is known exactly (c = h²/2 · (1/m₊ + 1/m₋) ·
+/// tributary length over a step h); supplying it makes the staggered scheme stable at the
+/// solid's own step even with a physically stiff fluid (see the crate docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry<'a> {
+    /// The apertures.
+    pub apertures: Apertures<'a>,
+    /// Optional aperture compliance to the fluid pressure.
+    pub compliance: Option<&'a [f64]>,
+}
+
+impl<'a> Geometry<'a> {
+    /// Per-station apertures, no compliance.
+    pub fn stations(w: &'a [f64]) -> Self {
+        Self {
+            apertures: Apertures::Stations(w),
+            compliance: None,
+        }
+    }
+    /// Per-cell apertures, no compliance.
+    pub fn cells(w: &'a [f64]) -> Self {
+        Self {
+            apertures: Apertures::Cells(w),
+            compliance: None,
+        }
+    }
+    /// The same geometry with a compliance.
+    pub fn with_compliance(mut self, c: &'a [f64]) -> Self {
+        self.compliance = Some(c);
+        self
+    }
+}
+
+/// State of a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellState {
+    /// Closed: no volume, no fluid, no flow.
+    Dry,
+    /// Full of fluid; its pressure is an unknown.
+    Wet,
+    /// Partly filled lag cell held at the cavitation pressure.
+    Lag,
+}
+
+/// Fluid volume accounts (m² per unit depth, in reference volumes m/ρ₀).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VolumeBalance {
+    /// Fluid present at the start (after [`LubricationSolver::fill`]).
+    pub initial: f64,
+    /// ∫ injection dt delivered to this path (Q/2·t for a half model).
+    pub injected: f64,
+    /// Net inflow through pressure boundaries.
+    pub boundary_inflow: f64,
+    /// Σ cell fluid (reference volumes) now.
+    pub stored: f64,
+    /// Fluid volume at its current density: the crack volume filled by fluid.
+    pub fracture_volume: f64,
+    /// stored − fracture_volume: the part stored by fluid compression, Σ c_f (p − p_ref) V.
+    pub compression: f64,
+    /// Fluid left in cells that closed completely with no open neighbour.
+    pub trapped: f64,
+}
+
+impl VolumeBalance {
+    /// initial + injected + boundary_inflow − stored − trapped (zero to round-off).
+    pub fn residual(&self) -> f64 {
+        self.initial + self.injected + self.boundary_inflow - self.stored - self.trapped
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Wet cells after the step.
+    pub wet_cells: usize,
+    /// Lag cells after the step.
+    pub lag_cells: usize,
+    /// Active-set passes (1 for zero lag).
+    pub iterations: usize,
+}
+
+/// The implicit-pressure finite-volume solver (see the crate docs for the equations).
+#[derive(Debug, Clone)]
+pub struct LubricationSolver {
+    cfg: LubricationConfig,
+    // per cell (structure of arrays)
+    len: Vec<f64>,
+    centre: Vec<f64>,
+    mass: Vec<f64>,
+    pressure: Vec<f64>,
+    volume: Vec<f64>,
+    state: Vec<CellState>,
+    // scratch
+    w_st: Vec<f64>,
+    w_cell: Vec<f64>,
+    trans: Vec<f64>, // face transmissivity, faces 0..=n (0 and n are boundary faces)
+    k_lo: Vec<f64>,
+    k_di: Vec<f64>,
+    k_up: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    r: Vec<f64>,
+    x: Vec<f64>,
+    new_mass: Vec<f64>,
+    // accounts
+    time: f64,
+    initial: f64,
+    injected: f64,
+    boundary_inflow: f64,
+    trapped: f64,
+}
+
+impl LubricationSolver {
+    /// Validates the configuration; all cells start dry and empty at the reference pressure.
+    pub fn new(cfg: LubricationConfig) -> Result<Self, LubricationError> {
+        let s = &cfg.stations;
+        if s.len() < 2 {
+            return Err(LubricationError::Stations { index: 0 });
+        }
+        for (i, v) in s.iter().enumerate() {
+            if !v.is_finite() || (i > 0 && *v <= s[i - 1]) {
+                return Err(LubricationError::Stations { index: i });
+            }
+        }
+        if let Well::Station(k) = cfg.well
+            && (k == 0 || k + 1 >= s.len())
+        {
+            return Err(LubricationError::WellStation {
+                station: k,
+                stations: s.len(),
+            });
+        }
+        for (field, bc) in [("start", cfg.start), ("end", cfg.end)] {
+            if let Boundary::Pressure(p) = bc {
+                finite(field, p)?;
+            }
+        }
+        if let FrontModel::Lag {
+            cavitation_pressure,
+        } = cfg.front
+        {
+            finite("cavitation_pressure", cavitation_pressure)?;
+        }
+        let n = s.len() - 1;
+        let len: Vec<f64> = (0..n).map(|i| s[i + 1] - s[i]).collect();
+        let centre: Vec<f64> = (0..n).map(|i| 0.5 * (s[i + 1] + s[i])).collect();
+        let p0 = cfg.fluid.reference_pressure();
+        let z = vec![0.0; n];
+        Ok(Self {
+            len,
+            centre,
+            mass: z.clone(),
+            pressure: vec![p0; n],
+            volume: z.clone(),
+            state: vec![CellState::Dry; n],
+            w_st: vec![0.0; n + 1],
+            w_cell: z.clone(),
+            trans: vec![0.0; n + 1],
+            k_lo: z.clone(),
+            k_di: z.clone(),
+            k_up: z.clone(),
+            a: z.clone(),
+            b: z.clone(),
+            c: z.clone(),
+            r: z.clone(),
+            x: z.clone(),
+            new_mass: z,
+            cfg,
+            time: 0.0,
+            initial: 0.0,
+            injected: 0.0,
+            boundary_inflow: 0.0,
+            trapped: 0.0,
+        })
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.len.len()
+    }
+    /// The configuration.
+    pub fn config(&self) -> &LubricationConfig {
+        &self.cfg
+    }
+    /// Simulated time (s) since creation.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Cell pressures (Pa, absolute as the fluid sees them) — one per face segment.
+    pub fn cell_pressures(&self) -> &[f64] {
+        &self.pressure
+    }
+    /// Cell fluid amounts (reference volumes, m²).
+    pub fn cell_fluid(&self) -> &[f64] {
+        &self.mass
+    }
+    /// Cell states.
+    pub fn cell_states(&self) -> &[CellState] {
+        &self.state
+    }
+    /// Cell centres (arc length, m).
+    pub fn cell_centres(&self) -> &[f64] {
+        &self.centre
+    }
+    /// Crack volume of each cell at the last geometry (m²).
+    pub fn cell_volumes(&self) -> &[f64] {
+        &self.volume
+    }
+    /// Face transmissivities of the last step, faces 0..=n at the stations (m³/(Pa·s)/m).
+    pub fn face_transmissivities(&self) -> &[f64] {
+        &self.trans
+    }
+
+    /// Pressures interpolated to the stations (Pa): linear between cell centres; at the ends the
+    /// boundary pressure when prescribed, else the end cell's pressure.
+    pub fn station_pressures(&self) -> Vec<f64> {
+        let n = self.cells();
+        let mut out = Vec::with_capacity(n + 1);
+        out.push(match self.cfg.start {
+            Boundary::Pressure(p) => p,
+            Boundary::Closed => self.pressure[0],
+        });
+        for j in 1..n {
+            let (xa, xb) = (self.centre[j - 1], self.centre[j]);
+            let t = (self.cfg.stations[j] - xa) / (xb - xa);
+            out.push(self.pressure[j - 1] + t * (self.pressure[j] - self.pressure[j - 1]));
+        }
+        out.push(match self.cfg.end {
+            Boundary::Pressure(p) => p,
+            Boundary::Closed => self.pressure[n - 1],
+        });
+        out
+    }
+
+    /// Fluid flux through each station (m²/s, positive toward increasing arc length) from the last
+    /// pressures and transmissivities.
+    pub fn station_fluxes(&self) -> Vec<f64> {
+        let n = self.cells();
+        let mut q = vec![0.0; n + 1];
+        for (f, qf) in q.iter_mut().enumerate().take(n).skip(1) {
+            *qf = self.trans[f] * (self.pressure[f - 1] - self.pressure[f]);
+        }
+        if let Boundary::Pressure(p) = self.cfg.start {
+            q[0] = self.trans[0] * (p - self.pressure[0]);
+        }
+        if let Boundary::Pressure(p) = self.cfg.end {
+            q[n] = self.trans[n] * (self.pressure[n - 1] - p);
+        }
+        q
+    }
+
+    /// Volume accounts.
+    pub fn balance(&self) -> VolumeBalance {
+        let f = self.cfg.fluid;
+        let mut stored = 0.0;
+        let mut vol = 0.0;
+        for i in 0..self.cells() {
+            stored += self.mass[i];
+            vol += match self.state[i] {
+                CellState::Dry => 0.0,
+                _ => self.mass[i] / f.relative_density(self.pressure[i]),
+            };
+        }
+        VolumeBalance {
+            initial: self.initial,
+            injected: self.injected,
+            boundary_inflow: self.boundary_inflow,
+            stored,
+            fracture_volume: vol,
+            compression: stored - vol,
+            trapped: self.trapped,
+        }
+    }
+
+    /// Arc lengths of the fluid fronts (m) on the start and end sides of the well: the far edge
+    /// of the last full cell reached from the well, plus the filled fraction of a following lag
+    /// cell. `None` on a side without fluid, or when there is no well.
+    pub fn fronts(&self) -> (Option<f64>, Option<f64>) {
+        let n = self.cells();
+        let f = self.cfg.fluid;
+        let lag_fill = |i: usize| -> f64 {
+            let cap = self.volume[i] * f.relative_density(self.pressure[i]);
+            if cap > 0.0 {
+                (self.mass[i] / cap).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        let walk = |cells: &mut dyn Iterator<Item = usize>, forward: bool| -> Option<f64> {
+            let mut front = None;
+            for i in cells {
+                match self.state[i] {
+                    CellState::Wet => {
+                        front = Some(if forward {
+                            self.cfg.stations[i + 1]
+                        } else {
+                            self.cfg.stations[i]
+                        })
+                    }
+                    CellState::Lag => {
+                        let fill = lag_fill(i) * self.len[i];
+                        if fill > 0.0 {
+                            front = Some(if forward {
+                                self.cfg.stations[i] + fill
+                            } else {
+                                self.cfg.stations[i + 1] - fill
+                            });
+                        }
+                        break;
+                    }
+                    CellState::Dry => break,
+                }
+            }
+            front
+        };
+        match self.cfg.well {
+            Well::None => (None, None),
+            Well::SymmetryPlane => (None, walk(&mut (0..n), true)),
+            Well::Station(k) => (walk(&mut (0..k).rev(), false), walk(&mut (k..n), true)),
+        }
+    }
+
+    /// Fills every open cell of `geometry` with fluid at pressure `p` (Pa) and counts it as the
+    /// initial fluid. Cells whose volume is zero stay dry.
+    pub fn fill(&mut self, geometry: &Geometry<'_>, p: f64) -> Result<(), LubricationError> {
+        finite("fill pressure", p)?;
+        self.load_geometry(geometry)?;
+        let rho = self.cfg.fluid.relative_density(p);
+        if rho <= 0.0 {
+            return Err(LubricationError::Decompressed {
+                cell: 0,
+                pressure: p,
+            });
+        }
+        self.initial -= self.mass.iter().sum::<f64>();
+        for i in 0..self.cells() {
+            if self.volume[i] > 0.0 {
+                self.state[i] = CellState::Wet;
+                self.pressure[i] = p;
+                self.mass[i] = self.volume[i] * rho;
+            } else {
+                self.state[i] = CellState::Dry;
+                self.mass[i] = 0.0;
+            }
+        }
+        self.initial += self.mass.iter().sum::<f64>();
+        Ok(())
+    }
+
+    /// Moves the fluid onto a new path (the crack grew or was re-meshed). `carry[i_new]` names the
+    /// old cell whose fluid and pressure cell `i_new` takes (`None`: starts dry and empty). Fluid
+    /// of old cells not carried is counted as trapped, so the balance stays exact.
+    pub fn regrid(
+        &mut self,
+        stations: Vec<f64>,
+        well: Well,
+        carry: &[Option<usize>],
+    ) -> Result<(), LubricationError> {
+        let mut cfg = self.cfg.clone();
+        cfg.stations = stations;
+        cfg.well = well;
+        let mut next = Self::new(cfg)?;
+        if carry.len() != next.cells() {
+            return Err(LubricationError::Length {
+                field: "carry",
+                expected: next.cells(),
+                got: carry.len(),
+            });
+        }
+        let mut used = vec![false; self.cells()];
+        for (i, o) in carry.iter().enumerate() {
+            if let Some(o) = *o {
+                if o >= self.cells() || used[o] {
+                    return Err(LubricationError::Carry { index: i, old: o });
+                }
+                used[o] = true;
+                next.mass[i] = self.mass[o];
+                next.pressure[i] = self.pressure[o];
+                next.state[i] = self.state[o];
+                next.volume[i] = self.volume[o];
+            }
+        }
+        let lost: f64 = (0..self.cells())
+            .filter(|&o| !used[o])
+            .map(|o| self.mass[o])
+            .sum();
+        next.time = self.time;
+        next.initial = self.initial;
+        next.injected = self.injected;
+        next.boundary_inflow = self.boundary_inflow;
+        next.trapped = self.trapped + lost;
+        *self = next;
+        Ok(())
+    }
+
+    /// Reads the apertures into `w_st`/`w_cell`, cell volumes and face transmissivities.
+    fn load_geometry(&mut self, g: &Geometry<'_>) -> Result<(), LubricationError> {
+        let n = self.cells();
+        let mu12 = 12.0 * self.cfg.fluid.viscosity();
+        let check = |field: &'static str, v: &[f64], want: usize| -> Result<(), LubricationError> {
+            if v.len() != want {
+                return Err(LubricationError::Length {
+                    field,
+                    expected: want,
+                    got: v.len(),
+                });
+            }
+            for (index, &value) in v.iter().enumerate() {
+                if !value.is_finite() {
+                    return Err(LubricationError::BadGeometry {
+                        field,
+                        index,
+                        value,
+                    });
+                }
+            }
+            Ok(())
+        };
+        // Resistance R_f (Pa·s/m³ · m) of each face's two half cells; T = 1/(12μ ΣR).
+        let mut half_lo = vec![0.0; n]; // from station i to centre of cell i
+        let mut half_hi = vec![0.0; n]; // from centre of cell i to station i+1
+        match g.apertures {
+            Apertures::Stations(w) => {
+                check("apertures", w, n + 1)?;
+                for (d, s) in self.w_st.iter_mut().zip(w) {
+                    *d = s.max(0.0);
+                }
+                for i in 0..n {
+                    let (a, b) = (self.w_st[i], self.w_st[i + 1]);
+                    let m = 0.5 * (a + b);
+                    self.w_cell[i] = m;
+                    self.volume[i] = self.len[i] * m;
+                    half_lo[i] = inverse_cube_integral(0.5 * self.len[i], a, m);
+                    half_hi[i] = inverse_cube_integral(0.5 * self.len[i], m, b);
+                }
+            }
+            Apertures::Cells(w) => {
+                check("apertures", w, n)?;
+                for i in 0..n {
+                    let m = w[i].max(0.0);
+                    self.w_cell[i] = m;
+                    self.volume[i] = self.len[i] * m;
+                    half_lo[i] = inverse_cube_integral(0.5 * self.len[i], m, m);
+                    half_hi[i] = half_lo[i];
+                }
+                // station apertures: mean of the neighbours (reporting only)
+                self.w_st[0] = self.w_cell[0];
+                self.w_st[n] = self.w_cell[n - 1];
+                for j in 1..n {
+                    self.w_st[j] = 0.5 * (self.w_cell[j - 1] + self.w_cell[j]);
+                }
+            }
+        }
+        let t = |r: f64| if r.is_finite() { 1.0 / (mu12 * r) } else { 0.0 };
+        self.trans[0] = t(half_lo[0]);
+        self.trans[n] = t(half_hi[n - 1]);
+        for f in 1..n {
+            self.trans[f] = t(half_hi[f - 1] + half_lo[f]);
+        }
+        // compliance → ΔV_i = k_lo Δp_{i−1} + k_di Δp_i + k_up Δp_{i+1}
+        self.k_lo.iter_mut().for_each(|v| *v = 0.0);
+        self.k_di.iter_mut().for_each(|v| *v = 0.0);
+        self.k_up.iter_mut().for_each(|v| *v = 0.0);
+        if let Some(c) = g.compliance {
+            let stations = matches!(g.apertures, Apertures::Stations(_));
+            check("compliance", c, if stations { n + 1 } else { n })?;
+            if let Some((index, &value)) = c.iter().enumerate().find(|(_, v)| **v < 0.0) {
+                return Err(LubricationError::NegativeCompliance { index, value });
+            }
+            if stations {
+                // Δw_j = c_j Σ_a λ_{j,a} Δp_a over the cells a adjacent to station j
+                for i in 0..n {
+                    let h = 0.5 * self.len[i];
+                    // station i (left of cell i): adjacent cells i−1, i
+                    if i > 0 {
+                        let tot = self.len[i - 1] + self.len[i];
+                        self.k_lo[i] += h * c[i] * self.len[i - 1] / tot;
+                        self.k_di[i] += h * c[i] * self.len[i] / tot;
+                    } else {
+                        self.k_di[i] += h * c[i];
+                    }
+                    // station i+1: adjacent cells i, i+1
+                    if i + 1 < n {
+                        let tot = self.len[i] + self.len[i + 1];
+                        self.k_di[i] += h * c[i + 1] * self.len[i] / tot;
+                        self.k_up[i] += h * c[i + 1] * self.len[i + 1] / tot;
+                    } else {
+                        self.k_di[i] += h * c[i + 1];
+                    }
+                }
+            } else {
+                for i in 0..n {
+                    self.k_di[i] = self.len[i] * c[i];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Index of the nearest non-dry cell to `i`, searching toward the well first.
+    fn receiver(&self, i: usize) -> Option<usize> {
+        let n = self.cells();
+        let toward_lower = match self.cfg.well {
+            Well::Station(k) => i >= k,
+            _ => true,
+        };
+        let lower = (0..i).rev().find(|&j| self.state[j] != CellState::Dry);
+        let upper = (i + 1..n).find(|&j| self.state[j] != CellState::Dry);
+        if toward_lower {
+            lower.or(upper)
+        } else {
+            upper.or(lower)
+        }
+    }
+
+    /// Advances the fluid by `dt` (s) with total well rate `total_rate` (m²/s, both wings) and
+    /// the solid's apertures at the end of the step; solves the pressures implicitly.
+    pub fn step(
+        &mut self,
+        dt: f64,
+        total_rate: f64,
+        geometry: &Geometry<'_>,
+    ) -> Result<StepReport, LubricationError> {
+        positive("dt", dt)?;
+        non_negative("total_rate", total_rate)?;
+        if self.cfg.well == Well::None && total_rate > 0.0 {
+            return Err(LubricationError::Negative {
+                field: "total_rate (no well: must be 0)",
+                value: -total_rate,
+            });
+        }
+        self.load_geometry(geometry)?;
+        let n = self.cells();
+        let f = self.cfg.fluid;
+        let cf = f.compressibility();
+        let pref = f.reference_pressure();
+        let (p_dry, lag) = match self.cfg.front {
+            FrontModel::ZeroLag => (pref, None),
+            FrontModel::Lag {
+                cavitation_pressure,
+            } => (cavitation_pressure, Some(cavitation_pressure)),
+        };
+        // sources
+        let mut src = vec![0.0; n];
+        match self.cfg.well {
+            Well::SymmetryPlane => src[0] = 0.5 * total_rate,
+            Well::Station(k) => {
+                src[k - 1] = 0.5 * total_rate;
+                src[k] = 0.5 * total_rate;
+            }
+            Well::None => {}
+        }
+        // states: closing cells hand their fluid to the nearest open cell
+        if let Some(i) = (0..n).find(|&i| src[i] > 0.0 && self.volume[i] <= 0.0) {
+            return Err(LubricationError::ClosedWell { cell: i });
+        }
+        let old_state = self.state.clone();
+        for i in 0..n {
+            self.state[i] = if self.volume[i] > 0.0 {
+                match (old_state[i], lag) {
+                    (CellState::Dry, Some(_)) => CellState::Lag,
+                    (CellState::Lag, None) => CellState::Wet,
+                    (CellState::Dry, None) => CellState::Wet,
+                    (s, _) => s,
+                }
+            } else {
+                CellState::Dry
+            };
+            if self.state[i] == CellState::Dry {
+                self.pressure[i] = p_dry;
+            } else if old_state[i] == CellState::Dry {
+                // a newly opened cell starts from the fluid pressure around it
+                self.pressure[i] = p_dry;
+            }
+        }
+        for i in 0..n {
+            if self.state[i] == CellState::Dry && self.mass[i] != 0.0 {
+                let m = std::mem::take(&mut self.mass[i]);
+                match self.receiver(i) {
+                    Some(j) => self.mass[j] += m,
+                    None => self.trapped += m,
+                }
+            }
+        }
+        // newly opened wet cells without fluid: start at the neighbour's pressure (initial guess
+        // only — the solve sets it).
+        let p_old = self.pressure.clone();
+        let max_iter = 4 * n + 8;
+        let mut iterations = 0;
+        loop {
+            iterations += 1;
+            self.solve(dt, &src, &p_old, p_dry, lag)?;
+            // new fluid from the flux side (exactly conservative)
+            self.flux_update(dt, &src);
+            let Some(pc) = lag else { break };
+            let mut changed = false;
+            for i in 0..n {
+                match self.state[i] {
+                    CellState::Wet if self.pressure[i] < pc => {
+                        self.state[i] = CellState::Lag;
+                        changed = true;
+                    }
+                    CellState::Lag => {
+                        let cap = (self.volume[i] + self.dv(i, &p_old)) * f.relative_density(pc);
+                        if self.new_mass[i] > cap {
+                            self.state[i] = CellState::Wet;
+                            changed = true;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            if !changed {
+                break;
+            }
+            if iterations >= max_iter {
+                return Err(LubricationError::ActiveSetNotConverged { iterations });
+            }
+        }
+        for i in 0..n {
+            if self.state[i] == CellState::Wet && f.relative_density(self.pressure[i]) <= 0.0 {
+                return Err(LubricationError::Decompressed {
+                    cell: i,
+                    pressure: self.pressure[i],
+                });
+            }
+        }
+        // commit
+        std::mem::swap(&mut self.mass, &mut self.new_mass);
+        for i in 0..n {
+            // the cell volume the fluid now fills: the apertures after the compliance response
+            if self.state[i] != CellState::Dry {
+                self.volume[i] += self.dv(i, &p_old);
+            }
+        }
+        let inflow = match self.cfg.start {
+            Boundary::Pressure(p) => self.trans[0] * (p - self.pressure[0]),
+            Boundary::Closed => 0.0,
+        } + match self.cfg.end {
+            Boundary::Pressure(p) => self.trans[n] * (p - self.pressure[n - 1]),
+            Boundary::Closed => 0.0,
+        };
+        self.boundary_inflow += dt * inflow;
+        self.injected += dt * src.iter().sum::<f64>();
+        self.time += dt;
+        let _ = cf;
+        Ok(StepReport {
+            wet_cells: self.state.iter().filter(|s| **s == CellState::Wet).count(),
+            lag_cells: self.state.iter().filter(|s| **s == CellState::Lag).count(),
+            iterations,
+        })
+    }
+
+    /// Compliance volume change of cell i for the current pressures relative to `p_old`.
+    fn dv(&self, i: usize, p_old: &[f64]) -> f64 {
+        let n = self.cells();
+        let mut v = self.k_di[i] * (self.pressure[i] - p_old[i]);
+        if i > 0 {
+            v += self.k_lo[i] * (self.pressure[i - 1] - p_old[i - 1]);
+        }
+        if i + 1 < n {
+            v += self.k_up[i] * (self.pressure[i + 1] - p_old[i + 1]);
+        }
+        v
+    }
+
+    /// new_mass = mass + dt (source + net inflow) with the current pressures.
+    fn flux_update(&mut self, dt: f64, src: &[f64]) {
+        let n = self.cells();
+        for i in 0..n {
+            self.new_mass[i] = if self.state[i] == CellState::Dry {
+                0.0
+            } else {
+                self.mass[i] + dt * src[i]
+            };
+        }
+        for fc in 1..n {
+            let q = self.trans[fc] * (self.pressure[fc - 1] - self.pressure[fc]);
+            self.new_mass[fc - 1] -= dt * q;
+            self.new_mass[fc] += dt * q;
+        }
+        if let Boundary::Pressure(p) = self.cfg.start {
+            self.new_mass[0] += dt * self.trans[0] * (p - self.pressure[0]);
+        }
+        if let Boundary::Pressure(p) = self.cfg.end {
+            self.new_mass[n - 1] += dt * self.trans[n] * (p - self.pressure[n - 1]);
+        }
+    }
+
+    /// Assembles and solves the tridiagonal system for the pressure increments x = p − p_old.
+    fn solve(
+        &mut self,
+        dt: f64,
+        src: &[f64],
+        p_old: &[f64],
+        p_dry: f64,
+        lag: Option<f64>,
+    ) -> Result<(), LubricationError> {
+        let n = self.cells();
+        let f = self.cfg.fluid;
+        let cf = f.compressibility();
+        for i in 0..n {
+            let (a, b, c, r) = match self.state[i] {
+                CellState::Dry => (0.0, 1.0, 0.0, p_dry - p_old[i]),
+                CellState::Lag => (0.0, 1.0, 0.0, lag.unwrap_or(p_dry) - p_old[i]),
+                CellState::Wet => {
+                    let g = f.relative_density(p_old[i]);
+                    let tl = if i > 0 { self.trans[i] } else { 0.0 };
+                    let tu = if i + 1 < n { self.trans[i + 1] } else { 0.0 };
+                    let mut diag = g * self.k_di[i] + self.volume[i] * cf + dt * (tl + tu);
+                    let mut rhs = dt * src[i] + self.mass[i] - self.volume[i] * g;
+                    if i > 0 {
+                        rhs += dt * tl * (p_old[i - 1] - p_old[i]);
+                    }
+                    if i + 1 < n {
+                        rhs += dt * tu * (p_old[i + 1] - p_old[i]);
+                    }
+                    if i == 0
+                        && let Boundary::Pressure(p) = self.cfg.start
+                    {
+                        diag += dt * self.trans[0];
+                        rhs += dt * self.trans[0] * (p - p_old[0]);
+                    }
+                    if i + 1 == n
+                        && let Boundary::Pressure(p) = self.cfg.end
+                    {
+                        diag += dt * self.trans[n];
+                        rhs += dt * self.trans[n] * (p - p_old[n - 1]);
+                    }
+                    (
+                        g * self.k_lo[i] - dt * tl,
+                        diag,
+                        g * self.k_up[i] - dt * tu,
+                        rhs,
+                    )
+                }
+            };
+            self.a[i] = a;
+            self.b[i] = b;
+            self.c[i] = c;
+            self.r[i] = r;
+        }
+        thomas(&self.a, &mut self.b, &self.c, &mut self.r, &mut self.x);
+        for i in 0..n {
+            let p = p_old[i] + self.x[i];
+            if !p.is_finite() {
+                return Err(LubricationError::NonFinite { cell: i });
+            }
+            self.pressure[i] = p;
+        }
+        Ok(())
+    }
+}
+
+/// Thomas algorithm for a tridiagonal system a_i x_{i−1} + b_i x_i + c_i x_{i+1} = r_i.
+/// `b` and `r` are overwritten. Stable for the diagonally dominant systems assembled here.
+pub(crate) fn thomas(a: &[f64], b: &mut [f64], c: &[f64], r: &mut [f64], x: &mut [f64]) {
+    let n = b.len();
+    for i in 1..n {
+        let m = a[i] / b[i - 1];
+        b[i] -= m * c[i - 1];
+        r[i] -= m * r[i - 1];
+    }
+    x[n - 1] = r[n - 1] / b[n - 1];
+    for i in (0..n - 1).rev() {
+        x[i] = (r[i] - c[i] * x[i + 1]) / b[i];
+    }
+}

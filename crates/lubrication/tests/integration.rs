@@ -1,0 +1,226 @@
+//! Validation of hydrofrac-lubrication against conservation laws and closed forms.
+use hydrofrac_lubrication::*;
+
+fn uniform(n: usize, a: f64, b: f64) -> Vec<f64> {
+    (0..=n).map(|i| a + (b - a) * i as f64 / n as f64).collect()
+}
+
+/// Composite Simpson rule (independent of the solver's exact half-cell integral).
+fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, m: usize) -> f64 {
+    let h = (b - a) / m as f64;
+    let mut s = f(a) + f(b);
+    for k in 1..m {
+        s += f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    s * h / 3.0
+}
+
+#[test]
+fn injected_equals_stored_plus_compression_to_round_off() {
+    // A KGD-like opening that grows and lengthens with time (cells open at the tips while fluid
+    // is injected at the centre). Reference: the conservation law
+    //   initial + ∫Q dt = Σ Vᵢ [1 + c_f (pᵢ − p_ref)]
+    // with Vᵢ computed here from the prescribed apertures. Tolerance 1e-12 relative: the scheme is
+    // conservative by construction, so only round-off (~1e-16 per operation, ~1e3 steps) remains.
+    let f = Fluid::new(1e-3, WATER_COMPRESSIBILITY, 1e6).unwrap();
+    let n = 80;
+    let st = uniform(n, -1.0, 1.0);
+    let mut s =
+        LubricationSolver::new(LubricationConfig::new(st.clone(), f, Well::Station(40))).unwrap();
+    let shape = |t: f64| -> Vec<f64> {
+        let l = 0.2 + 0.6 * t; // half-length
+        let w0 = 1e-4 * (1.0 + t);
+        st.iter()
+            .map(|x| w0 * (1.0 - (x / l).powi(2)).max(0.0).sqrt())
+            .collect()
+    };
+    s.fill(&Geometry::stations(&shape(0.0)), 1e6).unwrap();
+    let dt = 1e-3;
+    let mut worst: f64 = 0.0;
+    for k in 1..=1000 {
+        let w = shape(k as f64 * dt);
+        s.step(dt, 3e-4, &Geometry::stations(&w)).unwrap();
+        let b = s.balance();
+        let expect: f64 = (0..n)
+            .map(|i| {
+                let v = (st[i + 1] - st[i]) * 0.5 * (w[i] + w[i + 1]);
+                v * (1.0 + f.compressibility() * (s.cell_pressures()[i] - 1e6))
+            })
+            .sum();
+        let supplied = b.initial + b.injected + b.boundary_inflow - b.trapped;
+        worst = worst.max((supplied - expect).abs() / expect);
+        assert!(b.residual().abs() <= 1e-12 * b.stored);
+    }
+    assert!(worst < 1e-12, "worst relative balance error {worst:e}");
+    // injected volume is Q·t for the full model
+    let b = s.balance();
+    assert!((b.injected - 3e-4 * 1.0).abs() < 1e-15);
+    assert!(b.compression.abs() > 0.0);
+}
+
+#[test]
+fn steady_flux_through_varying_slot_matches_resistance_integral() {
+    // Steady flow between two prescribed pressures through w(x) = w₀(1 + ½ sin πx/L):
+    // q = Δp / ∫ 12μ/w³ dx. Piecewise-linear sampling of w makes the discrete resistance exact for
+    // the sampled profile (checked against Simpson to 1e-10), and O(h²) for the smooth one
+    // (tolerance 2e-3 at 64 cells: the h² constant estimated as |w''/w|·L²/12·3 ≈ 1.2/N²·… ≈ 1e-3).
+    let mu = 0.5;
+    let f = Fluid::new(mu, GLYCEROL_COMPRESSIBILITY, 0.0).unwrap();
+    let len = 0.3;
+    let w0 = 2e-4;
+    let wfun = |x: f64| w0 * (1.0 + 0.5 * (std::f64::consts::PI * x / len).sin());
+    let n = 64;
+    let st = uniform(n, 0.0, len);
+    let mut cfg = LubricationConfig::new(st.clone(), f, Well::None);
+    let (p_in, p_out) = (2.0e5, 0.5e5);
+    cfg.start = Boundary::Pressure(p_in);
+    cfg.end = Boundary::Pressure(p_out);
+    let mut s = LubricationSolver::new(cfg).unwrap();
+    let w: Vec<f64> = st.iter().map(|&x| wfun(x)).collect();
+    s.fill(&Geometry::stations(&w), p_out).unwrap();
+    for _ in 0..3 {
+        s.step(1e9, 0.0, &Geometry::stations(&w)).unwrap();
+    }
+    let q = s.station_fluxes();
+    // resistance of the piecewise-linear profile, by Simpson per cell
+    let r_pl: f64 = (0..n)
+        .map(|i| {
+            let (a, b, x0, x1) = (w[i], w[i + 1], st[i], st[i + 1]);
+            simpson(
+                |x| 12.0 * mu / (a + (b - a) * (x - x0) / (x1 - x0)).powi(3),
+                x0,
+                x1,
+                400,
+            )
+        })
+        .sum();
+    let r_smooth = simpson(|x| 12.0 * mu / wfun(x).powi(3), 0.0, len, 20000);
+    let q_pl = (p_in - p_out) / r_pl;
+    let q_sm = (p_in - p_out) / r_smooth;
+    for qj in &q {
+        assert!((qj - q_pl).abs() < 1e-10 * q_pl, "{qj} vs {q_pl}");
+    }
+    assert!((q[0] - q_sm).abs() < 2e-3 * q_sm, "{} vs {}", q[0], q_sm);
+}
+
+/// Series solution of ∂p/∂t = D ∂²p/∂x² on [0, L], p(0,t) = p₁, ∂p/∂x(L) = 0, p(x,0) = p₀.
+fn slot_series(x: f64, t: f64, d: f64, l: f64, p0: f64, p1: f64) -> f64 {
+    let mut s = 0.0;
+    for k in 0..200 {
+        let m = (2 * k + 1) as f64 * std::f64::consts::PI / (2.0 * l);
+        s += 2.0 / (m * l) * (m * x).sin() * (-(m * m) * d * t).exp();
+    }
+    p1 + (p0 - p1) * s
+}
+
+/// Max pressure error (relative to p₁ − p₀) of the pressurising rigid slot at D t/L² = 0.1.
+pub fn rigid_slot_error(n: usize, steps: usize) -> f64 {
+    let (mu, cf, w, l) = (1e-3, WATER_COMPRESSIBILITY, 1e-4, 1.0);
+    let d = w * w / (12.0 * mu * cf);
+    let t_end = 0.1 * l * l / d;
+    let f = Fluid::new(mu, cf, 0.0).unwrap();
+    let mut cfg = LubricationConfig::new(uniform(n, 0.0, l), f, Well::None);
+    let (p0, p1) = (1e5, 1e6);
+    cfg.start = Boundary::Pressure(p1);
+    let mut s = LubricationSolver::new(cfg).unwrap();
+    let ws = vec![w; n + 1];
+    s.fill(&Geometry::stations(&ws), p0).unwrap();
+    let dt = t_end / steps as f64;
+    for _ in 0..steps {
+        s.step(dt, 0.0, &Geometry::stations(&ws)).unwrap();
+    }
+    let mut err: f64 = 0.0;
+    for (x, p) in s.cell_centres().iter().zip(s.cell_pressures()) {
+        err = err.max((p - slot_series(*x, t_end, d, l, p0, p1)).abs() / (p1 - p0));
+    }
+    // the boundary inflow must equal the stored increase (conservation) on the way
+    let b = s.balance();
+    assert!(b.residual().abs() < 1e-12 * b.stored);
+    err
+}
+
+#[test]
+fn pressurising_rigid_slot_matches_diffusion_series() {
+    // Rigid slot, inlet pressure stepped from p₀ to p₁: the cubic law plus compressible storage
+    // is the diffusion equation with D = w²/(12 μ c_f). Backward Euler + centred FV: error
+    // O(Δt) + O(h²); at 50 cells / 400 steps the measured error is 4.6e-4 of the jump and
+    // tests/convergence.rs shows it falls 4× per (h/2, Δt/4) refinement, so 1e-3 (≈ 2× the
+    // measured value, well below the 7e-3 error of the next-coarser level) is the tolerance.
+    let e = rigid_slot_error(50, 400);
+    assert!(e < 1e-3, "error {e}");
+}
+
+#[test]
+fn closed_and_vanishing_apertures_stay_finite_and_conservative() {
+    // w → 0: apertures 1e-30 … 0, cells closing with fluid in them, subnormal openings. Expect
+    // finite pressures, dry cells at the reference pressure, and an exact balance.
+    let f = Fluid::new(1e-3, WATER_COMPRESSIBILITY, 0.0).unwrap();
+    let n = 20;
+    let st = uniform(n, 0.0, 1.0);
+    let mut s = LubricationSolver::new(LubricationConfig::new(st, f, Well::SymmetryPlane)).unwrap();
+    let mut w = vec![1e-4; n + 1];
+    w[10] = 1e-30; // a neck, present from the start (changes of its volume stay below 1e-30 m)
+    s.fill(&Geometry::stations(&w), 0.0).unwrap();
+    for k in 0..60 {
+        // close the far half progressively, then leave a nearly-closed neck
+        for (j, wj) in w.iter_mut().enumerate() {
+            if j > 15 && k > 5 {
+                *wj = 0.0;
+            }
+            if j == 10 {
+                *wj = [1e-30, 1e-31, 5e-324, 0.0][k % 4];
+            }
+        }
+        s.step(1e-3, 1e-7, &Geometry::stations(&w)).unwrap();
+        for p in s.cell_pressures() {
+            assert!(p.is_finite());
+        }
+        let b = s.balance();
+        assert!(b.residual().abs() <= 1e-12 * b.stored, "{:?}", b);
+    }
+    assert_eq!(s.cell_states()[19], CellState::Dry);
+    assert_eq!(s.cell_pressures()[19], 0.0);
+    // Behind the (nearly) closed neck the well side is a rigid closed slot: it can store the
+    // injected fluid only by compression, so its volume-weighted mean pressure is
+    // ΔM/(c_f V_well side) (linear EOS, exact); 1e-6 covers the neck's leakage
+    // (T ∝ (1e-12)³ ≈ 0). The far pocket, squeezed by the closing cells, is pressurised instead.
+    let b = s.balance();
+    let v = s.cell_volumes();
+    let v_left: f64 = v[..10].iter().sum();
+    let p_mean: f64 = (0..10).map(|i| v[i] * s.cell_pressures()[i]).sum::<f64>() / v_left;
+    let p_expect = b.injected / (WATER_COMPRESSIBILITY * v_left);
+    assert!(
+        (p_mean - p_expect).abs() < 1e-6 * p_expect,
+        "{p_mean} {p_expect}"
+    );
+    assert!(s.cell_pressures()[12] > 1e3 * p_expect);
+}
+
+#[test]
+fn lag_front_fills_a_tip_cell_progressively() {
+    // An opening far larger than the injected fluid: with a lag model the fluid front advances
+    // by filling cells held at the cavitation pressure, and its position x_f obeys the volume
+    // balance ∫₀^{x_f} w dx = Q/2·t (rigid, uniform slot: x_f = Q t/(2w) up to compression).
+    let f = Fluid::new(1e-3, WATER_COMPRESSIBILITY, 0.0).unwrap();
+    let n = 50;
+    let mut cfg = LubricationConfig::new(uniform(n, 0.0, 1.0), f, Well::SymmetryPlane);
+    cfg.front = FrontModel::Lag {
+        cavitation_pressure: 0.0,
+    };
+    let mut s = LubricationSolver::new(cfg).unwrap();
+    let w = vec![1e-3; n + 1];
+    let q = 2e-5;
+    let dt = 0.5;
+    for _ in 0..20 {
+        s.step(dt, q, &Geometry::stations(&w)).unwrap();
+        let b = s.balance();
+        assert!(b.residual().abs() <= 1e-12 * b.stored);
+    }
+    let t = 20.0 * dt;
+    let xf = s.fronts().1.unwrap();
+    let expect = 0.5 * q * t / 1e-3;
+    // compression of the wet part (p ≤ a few kPa, c_f p ~ 1e-6) is the only difference
+    assert!((xf - expect).abs() < 1e-4 * expect, "{xf} vs {expect}");
+    assert!(s.cell_states().contains(&CellState::Lag));
+    assert!(s.cell_pressures().iter().all(|p| *p >= 0.0));
+}

@@ -1,0 +1,172 @@
+//! Staggering the implicit lubrication fluid with an explicit toy solid (built here).
+//!
+//! Toy solid: one opening wⱼ per station with a local spring (stiffness k_s per unit length,
+//! w = w₀ + p/k_s at rest), stepped either quasi-statically (wⱼⁿ⁺¹ = w₀ + p̄ⱼⁿ/k_s) or
+//! dynamically by central differences with lumped masses and mass-proportional damping
+//! (dynamic relaxation). The fluid is injected at the symmetry plane and leaves at a prescribed
+//! outlet pressure, so the coupled problem has a steady state with a closed form:
+//! q = Q/2 = −(w³/12μ) dp/dx and dp = k_s dw give w(x)⁴ = w(L)⁴ + 48 μ q (L − x)/k_s.
+use hydrofrac_lubrication::*;
+
+const MU: f64 = 0.1;
+const KS: f64 = 1.0e6; // ≈ E'/ℓ for a gel crack (E' ≈ 1e5 Pa, ℓ ≈ 0.1 m)
+const W0: f64 = 2e-3;
+const Q: f64 = 2e-4;
+const L: f64 = 0.1;
+
+struct Toy {
+    solver: LubricationSolver,
+    trib: Vec<f64>,
+    n: usize,
+}
+
+fn toy(n: usize) -> Toy {
+    let st: Vec<f64> = (0..=n).map(|i| L * i as f64 / n as f64).collect();
+    let fluid = Fluid::new(MU, GLYCEROL_COMPRESSIBILITY, 0.0).unwrap();
+    let mut cfg = LubricationConfig::new(st, fluid, Well::SymmetryPlane);
+    cfg.end = Boundary::Pressure(0.0);
+    let mut solver = LubricationSolver::new(cfg).unwrap();
+    solver
+        .fill(&Geometry::stations(&vec![W0; n + 1]), 0.0)
+        .unwrap();
+    let h = L / n as f64;
+    let mut trib = vec![h; n + 1];
+    trib[0] = 0.5 * h;
+    trib[n] = 0.5 * h;
+    Toy { solver, trib, n }
+}
+
+/// Length-weighted mean of the adjacent cell pressures at each station (the station's load).
+fn station_load(p: &[f64], n: usize) -> Vec<f64> {
+    (0..=n)
+        .map(|j| match j {
+            0 => p[0],
+            j if j == n => p[n - 1],
+            j => 0.5 * (p[j - 1] + p[j]),
+        })
+        .collect()
+}
+
+fn steady_reference(x: f64) -> f64 {
+    (W0.powi(4) + 48.0 * MU * 0.5 * Q * (L - x) / KS).powf(0.25)
+}
+
+fn max_rel_error(w: &[f64], n: usize) -> f64 {
+    (0..=n)
+        .map(|j| {
+            let x = L * j as f64 / n as f64;
+            ((w[j] - steady_reference(x)) / steady_reference(x)).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Dynamic explicit toy solid; returns the final openings or the first failure.
+fn run_dynamic(
+    n: usize,
+    courant: f64,
+    with_compliance: bool,
+    steps: usize,
+) -> Result<Vec<f64>, String> {
+    let mut t = toy(n);
+    let rho_h = 25.0; // ρ_s · depth (kg/m²): mass per unit length of a station
+    let omega = (KS / rho_h).sqrt();
+    let dt = courant * 2.0 / omega; // the solid's own explicit step, Courant factor `courant`
+    let zeta = 0.5 * omega; // mass-proportional damping rate (dynamic relaxation)
+    let a = 1.0 + 0.5 * zeta * dt;
+    let mut w_prev = vec![W0; n + 1];
+    let mut w = vec![W0; n + 1];
+    let mut p = vec![0.0; n];
+    for _ in 0..steps {
+        // explicit solid step with the current pressure (per unit length: ρh ẅ = p̄ − k_s (w − w₀))
+        let pl = station_load(&p, n);
+        let w_next: Vec<f64> = (0..=n)
+            .map(|j| {
+                let acc = (pl[j] - KS * (w[j] - W0)) / rho_h;
+                (2.0 * w[j] - (1.0 - 0.5 * zeta * dt) * w_prev[j] + dt * dt * acc) / a
+            })
+            .collect();
+        w_prev = std::mem::replace(&mut w, w_next);
+        // the fluid solves for the pressure the solid will carry at its next step
+        let pred: Vec<f64> = (0..=n)
+            .map(|j| {
+                let acc = (pl[j] - KS * (w[j] - W0)) / rho_h;
+                (2.0 * w[j] - (1.0 - 0.5 * zeta * dt) * w_prev[j] + dt * dt * acc) / a
+            })
+            .collect();
+        let comp: Vec<f64> = t.trib.iter().map(|_| dt * dt / (rho_h * a)).collect();
+        let g = Geometry::stations(&pred);
+        let g = if with_compliance {
+            g.with_compliance(&comp)
+        } else {
+            Geometry::stations(&w)
+        };
+        t.solver.step(dt, Q, &g).map_err(|e| e.to_string())?;
+        p.copy_from_slice(t.solver.cell_pressures());
+        if w.iter().any(|v| !v.is_finite() || v.abs() > 1.0) || p.iter().any(|v| v.abs() > 1e9) {
+            return Err("diverged".into());
+        }
+        let b = t.solver.balance();
+        let scale = b.stored + b.injected + b.boundary_inflow.abs();
+        assert!(b.residual().abs() <= 1e-12 * scale, "{:?} {:?}", b, &p[..3]);
+    }
+    let _ = t.n;
+    Ok(w)
+}
+
+#[test]
+fn staggered_dynamic_solid_is_stable_at_its_own_step_and_reaches_steady_state() {
+    // At Courant 0.9 of the solid alone (the step an explicit FEM uses) the staggered loop with the
+    // solid's compliance handed to the fluid is stable and converges to the coupled steady state.
+    // Tolerance 2 %: the discrete station loads (p̄ = mean of adjacent cells) and the cell
+    // resistances are O(h²) accurate; at 40 cells the closed form is met to 0.91 % (measured),
+    // the same discrete steady state the quasi-static loop reaches.
+    let w = run_dynamic(40, 0.9, true, 2000).expect("stable");
+    let e = max_rel_error(&w, 40);
+    println!("dynamic staggered steady error {e:.3e}");
+    assert!(e < 2e-2, "steady error {e}");
+}
+
+#[test]
+fn staggered_dynamic_solid_without_compliance_diverges_at_the_same_step() {
+    // The same loop with the fluid seeing only the current apertures: the glycerol-filled crack is
+    // a spring 1/(c_f w) ≈ 2e12 Pa/m per unit length, ~2e6 × k_s, so the solid's step would have
+    // to shrink ~1500×: at Courant 0.9 it must fail (an error or divergence) quickly.
+    assert!(run_dynamic(40, 0.9, false, 200).is_err());
+}
+
+#[test]
+fn staggered_quasi_static_solid_converges_with_compliance_and_diverges_without() {
+    // Quasi-static explicit solid w = w₀ + p̄ⁿ/k_s. With compliance c = 1/k_s the fluid solves
+    // the coupled pressure directly; without it each pass amplifies errors by ≈ 1/(k_s c_f w) ≫ 1.
+    for with in [true, false] {
+        let n = 40;
+        let mut t = toy(n);
+        let mut p = vec![0.0; n];
+        let dt = 1e-2;
+        let mut result = Ok(());
+        for _ in 0..2000 {
+            let w: Vec<f64> = station_load(&p, n).iter().map(|pl| W0 + pl / KS).collect();
+            let c = vec![1.0 / KS; n + 1];
+            let g = Geometry::stations(&w);
+            let g = if with { g.with_compliance(&c) } else { g };
+            if let Err(e) = t.solver.step(dt, Q, &g) {
+                result = Err(e);
+                break;
+            }
+            p.copy_from_slice(t.solver.cell_pressures());
+            if p.iter().any(|v| !v.is_finite() || v.abs() > 1e9) {
+                result = Err(LubricationError::NonFinite { cell: 0 });
+                break;
+            }
+        }
+        if with {
+            assert!(result.is_ok());
+            let w: Vec<f64> = station_load(&p, n).iter().map(|pl| W0 + pl / KS).collect();
+            let e = max_rel_error(&w, n);
+            println!("quasi-static staggered steady error {e:.3e}");
+            assert!(e < 2e-2, "quasi-static steady error {e}");
+        } else {
+            assert!(result.is_err());
+        }
+    }
+}
