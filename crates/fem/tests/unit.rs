@@ -1,5 +1,14 @@
-//! Unit tests of hydrofrac-fem.
-use hydrofrac_fem::{FemError, plane_strain_modulus};
+//! Unit tests of hydrofrac-fem: kernels, laws, conditions, errors, determinism.
+#![allow(clippy::needless_range_loop)]
+mod common;
+
+use common::grid;
+use hydrofrac_fem::*;
+use hydrofrac_topo::Mesh;
+
+fn steel() -> ElasticMaterial {
+    ElasticMaterial::plane_strain(200e9, 0.3, 7800.0).unwrap()
+}
 
 #[test]
 fn incompressible_poisson_ratio_is_rejected() {
@@ -7,4 +16,139 @@ fn incompressible_poisson_ratio_is_rejected() {
         plane_strain_modulus(1e9, 0.5),
         Err(FemError::PoissonRatio { value: 0.5 })
     );
+    assert_eq!(
+        ElasticMaterial::plane_strain(1e9, 0.55, 1000.0),
+        Err(FemError::PoissonRatio { value: 0.55 })
+    );
+}
+
+#[test]
+fn negative_density_and_modulus_are_rejected() {
+    assert!(matches!(
+        ElasticMaterial::plane_strain(1e9, 0.2, -1.0),
+        Err(FemError::NonPositive {
+            field: "density",
+            ..
+        })
+    ));
+    assert!(matches!(
+        ElasticMaterial::plane_strain(f64::NAN, 0.2, 1.0),
+        Err(FemError::NonPositive { field: "young", .. })
+    ));
+}
+
+#[test]
+fn zero_area_element_is_a_typed_error() {
+    // Collinear triangle: rejected by the mesh (typed TopoError) before the model sees it.
+    let r = Mesh::from_triangles(
+        vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [0.0, 1.0]],
+        vec![[0, 1, 2], [0, 1, 3]],
+    );
+    assert!(r.is_err());
+}
+
+/// Patch test: a linear displacement field on a distorted patch gives the exact uniform stress and
+/// zero internal force at interior nodes (constant-strain elements reproduce it exactly; the
+/// 1e-10 bound leaves room for round-off of O(1e-16) × the ~1e3 condition of the distorted map).
+#[test]
+fn patch_test_linear_field_gives_exact_uniform_stress() {
+    let (nx, ny) = (6, 5);
+    let mesh = grid(1.0, 0.8, nx, ny, 0.3, 1.0, 7);
+    let mat = steel();
+    let law = BilinearLaw::new(1e6, 1e6, 10.0, 0.01).unwrap();
+    let mut model = Model::new(mesh, mat, law).unwrap();
+    let (a, b, c, d, e, f) = (1e-4, -2e-4, 3e-4, 0.5e-4, 1e-5, -3e-5);
+    let coords = model.mesh().coordinates().to_vec();
+    let mut u = vec![0.0; 2 * coords.len()];
+    for (i, p) in coords.iter().enumerate() {
+        u[2 * i] = e + a * p[0] + b * p[1];
+        u[2 * i + 1] = f + c * p[0] + d * p[1];
+    }
+    let v = vec![0.0; u.len()];
+    model.set_state(&u, &v).unwrap();
+    let (d11, d12, d33) = mat.d_constants();
+    let eps = [a, d, b + c];
+    let exact = [
+        d11 * eps[0] + d12 * eps[1],
+        d12 * eps[0] + d11 * eps[1],
+        d33 * eps[2],
+    ];
+    let smax = exact.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+    for s in model.element_stresses() {
+        for k in 0..3 {
+            assert!(
+                (s[k] - exact[k]).abs() <= 1e-10 * smax,
+                "{s:?} vs {exact:?}"
+            );
+        }
+    }
+    // interior nodes: zero force relative to the force scale σ·h
+    let fscale = smax * 0.8 / ny as f64;
+    let mut checked = 0;
+    for j in 1..ny {
+        for i in 1..nx {
+            let n = common::grid_node(nx, i, j) as usize;
+            let fi = model.internal_force();
+            assert!(fi[2 * n].abs() <= 1e-10 * fscale && fi[2 * n + 1].abs() <= 1e-10 * fscale);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, (nx - 1) * (ny - 1));
+}
+
+/// The bilinear law dissipates exactly φ when driven to failure (envelope area ½ σ_c δ_c).
+#[test]
+fn bilinear_law_dissipates_phi() {
+    let law = BilinearLaw::new(2e6, 2e6, 50.0, 0.05).unwrap();
+    let mut s = law.initial_state();
+    let (mut w, mut prev_d, mut prev_t) = (0.0, 0.0, 0.0);
+    let n = 20000;
+    for i in 1..=n {
+        let d = 1.2 * law.delta_c() * i as f64 / n as f64;
+        let r = law.evaluate(&s, d, 0.0);
+        w += 0.5 * (d - prev_d) * (r.traction_n + prev_t);
+        prev_d = d;
+        prev_t = r.traction_n;
+        s = r.state;
+    }
+    assert!(law.is_failed(&s));
+    // trapezoid error on a piecewise-linear curve with kinks: O(step) ≈ 6e-5 relative
+    assert!((w - 50.0).abs() < 1e-3 * 50.0, "w = {w}");
+    assert!((law.dissipated_energy(&s) - 50.0).abs() < 1e-12);
+}
+
+#[test]
+fn facet_pressure_on_a_cut_is_self_equilibrated_and_sized_p_l() {
+    let mesh = grid(1.0, 1.0, 4, 4, 0.0, 1.0, 1);
+    let mut model =
+        Model::new(mesh, steel(), BilinearLaw::new(1e6, 1e6, 1.0, 0.1).unwrap()).unwrap();
+    // the horizontal facets (0,2)-(1,2) (touches the boundary) and (1,2)-(2,2)
+    let find = |m: &Mesh, a: u32, b: u32| {
+        (0..m.num_facets() as u32)
+            .find(|&f| {
+                let n = m.facet_nodes(f);
+                (n[0] == a && n[1] == b) || (n[0] == b && n[1] == a)
+            })
+            .unwrap()
+    };
+    let g = |i| common::grid_node(4, i, 2);
+    let fa = find(model.mesh(), g(0), g(1));
+    let fb = find(model.mesh(), g(1), g(2));
+    assert!(matches!(
+        model.set_facet_pressure(fa, 1e6),
+        Err(FemError::FacetNotLoadable { .. })
+    ));
+    model.cut_facets(&[fa, fb]).unwrap();
+    model.set_facet_pressures(&[(fa, 1e6), (fb, 1e6)]).unwrap();
+    let fe = model.external_force();
+    let (sx, sy): (f64, f64) = (
+        fe.iter().step_by(2).sum(),
+        fe.iter().skip(1).step_by(2).sum(),
+    );
+    // self-equilibrated: the two faces push apart with equal and opposite resultants
+    assert!(sx.abs() < 1e-6 && sy.abs() < 1e-6);
+    // p L per face, half to each node; at the still-shared (pinched) node (2,2) the two faces'
+    // halves cancel: the upward sum is p (L_a + L_b / 2) = 1e6 × 0.375
+    let up: f64 = fe.iter().skip(1).step_by(2).filter(|&&x| x > 0.0).sum();
+    assert!((up - 1e6 * 0.375).abs() < 1e-6, "{up}");
 }
