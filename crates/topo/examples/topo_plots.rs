@@ -1,11 +1,14 @@
 //! Draws the figures of docs/validation/topo.md:
 //! `docs/img/topo-structured-crack.svg` (graded structured mesh, crack from a pre-notch along
 //! y = 0) and `docs/img/topo-random-crack.svg` (Delaunay mesh, a random interior crack path with
-//! a branch). Duplicated nodes are drawn pulled towards the centroid of their fan so that the
+//! a branch), and `docs/img/topo-graded.svg` (the 1 m KGD `GradedRectangle`, whole domain and a
+//! zoom on the end of the fine zone, crack line in red). Duplicated nodes are drawn pulled towards the centroid of their fan so that the
 //! split faces become visible; pinched (shared) nodes stay in place.
 //!
 //! Run from the workspace root: `cargo run -p hydrofrac-topo --release --example topo_plots`.
-use hydrofrac_topo::generate::{RandomRectangle, StructuredRectangle};
+use hydrofrac_topo::generate::{
+    GradedRectangle, RandomRectangle, StructuredRectangle, min_angle_deg,
+};
 use hydrofrac_topo::{FacetKind, Mesh};
 use plotters::prelude::*;
 
@@ -111,8 +114,109 @@ fn sorted_line(m: &Mesh) -> Vec<u32> {
     l
 }
 
+/// The KGD-scene graded mesh: whole domain (left) and the end of the fine zone (right).
+fn draw_graded() {
+    let m = GradedRectangle {
+        width: 1.0,
+        height: 1.0,
+        h_fine: 1.12e-3,
+        fine_half_length: 0.12,
+        fine_half_height: 0.006,
+        grading: 2.0,
+    }
+    .build()
+    .unwrap();
+    println!(
+        "graded: {} elements, min angle {:.2} deg",
+        m.num_elements(),
+        min_angle_deg(&m)
+    );
+    let c = m.coordinates();
+    let root = SVGBackend::new("docs/img/topo-graded.svg", (1200, 600)).into_drawing_area();
+    root.fill(&WHITE).unwrap();
+    let panels = root.split_evenly((1, 2));
+    let views = [
+        (
+            [-0.5, 0.5, -0.5, 0.5],
+            "GradedRectangle 1 m × 1 m, h = 1.11 mm, grading 2",
+        ),
+        (
+            [0.09, 0.15, -0.03, 0.03],
+            "zoom: end of the fine zone (x = 0.12 m)",
+        ),
+    ];
+    for (panel, (v, title)) in panels.iter().zip(views) {
+        let mut chart = ChartBuilder::on(panel)
+            .caption(title, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(v[0]..v[1], v[2]..v[3])
+            .unwrap();
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .draw()
+            .unwrap();
+        // Each facet once, only those in view. In the whole-domain panel the facets shorter
+        // than 3 h (the fine cells and their first transition layer, unreadable at that
+        // scale) are replaced by a filled box over them, to keep the SVG small.
+        let whole = v[1] - v[0] > 0.5;
+        let h = 0.12 / 108.0;
+        let inside = |p: [f64; 2]| p[0] >= v[0] && p[0] <= v[1] && p[1] >= v[2] && p[1] <= v[3];
+        if whole {
+            let mut bb = [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for f in 0..m.num_facets() as u32 {
+                if m.facet_length(f) < 3.0 * h {
+                    for p in m.facet_nodes(f).map(|n| c[n as usize]) {
+                        bb = [
+                            bb[0].min(p[0]),
+                            bb[1].max(p[0]),
+                            bb[2].min(p[1]),
+                            bb[3].max(p[1]),
+                        ];
+                    }
+                }
+            }
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(bb[0], bb[2]), (bb[1], bb[3])],
+                    BLUE.mix(0.6).filled(),
+                )))
+                .unwrap();
+        }
+        for f in 0..m.num_facets() as u32 {
+            let [a, b] = m.facet_nodes(f).map(|n| c[n as usize]);
+            if !(inside(a) || inside(b)) || (whole && m.facet_length(f) < 3.0 * h) {
+                continue;
+            }
+            let on_line = m.facet_set("crack_line").unwrap().binary_search(&f).is_ok();
+            let style = if on_line {
+                RED.stroke_width(2)
+            } else {
+                BLUE.mix(0.6).stroke_width(1)
+            };
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(a[0], a[1]), (b[0], b[1])],
+                    style,
+                )))
+                .unwrap();
+        }
+    }
+    root.present().unwrap();
+}
+
 fn main() {
     std::fs::create_dir_all("docs/img").unwrap();
+    draw_graded();
     // Structured: notch (cut) from the left boundary, cohesive crack beyond.
     let mut m = StructuredRectangle {
         width: 8.0,

@@ -1,6 +1,8 @@
 //! Prints mesh-quality and timing figures of the generators for docs/validation/topo.md.
 //! Run: `cargo run -p hydrofrac-topo --release --example topo_quality`.
-use hydrofrac_topo::generate::{RandomRectangle, StructuredRectangle, min_angle_deg};
+use hydrofrac_topo::generate::{
+    GradedRectangle, RandomRectangle, StructuredRectangle, min_angle_deg,
+};
 use std::time::Instant;
 
 fn main() {
@@ -51,5 +53,56 @@ fn main() {
             min_angle_deg(&m),
             (a - 800.0).abs() / 800.0
         );
+    }
+    // The KGD scene: 1 m × 1 m around a 0.24 m × 0.012 m fine zone, and finer variants.
+    for (h, grading) in [
+        (1.12e-3, 2.0),
+        (1.12e-3, 1.5),
+        (1.12e-3, 1.3),
+        (0.56e-3, 2.0),
+        (0.28e-3, 2.0),
+    ] {
+        for generator in ["GradedRectangle", "StructuredRectangle"] {
+            // Best of 5 builds (the machine is shared).
+            let mut best = f64::INFINITY;
+            let mut m = None;
+            for _ in 0..5 {
+                let t = Instant::now();
+                let built = if generator == "GradedRectangle" {
+                    GradedRectangle {
+                        width: 1.0,
+                        height: 1.0,
+                        h_fine: h,
+                        fine_half_length: 0.12,
+                        fine_half_height: 0.006,
+                        grading,
+                    }
+                    .build()
+                } else {
+                    StructuredRectangle {
+                        width: 1.0,
+                        height: 1.0,
+                        h_fine: h,
+                        fine_half_length: 0.12,
+                        fine_half_height: 0.006,
+                        grading,
+                    }
+                    .build()
+                }
+                .unwrap();
+                best = best.min(t.elapsed().as_secs_f64() * 1e3);
+                m = Some(built);
+            }
+            let m = m.unwrap();
+            let a: f64 = (0..m.num_elements() as u32)
+                .map(|e| m.element_area(e))
+                .sum();
+            println!(
+                "| {generator} 1×1, fine 0.24×0.012, grading {grading} | {h} | {} | {:.2} | {:.1e} | {best:.1} |",
+                m.num_elements(),
+                min_angle_deg(&m),
+                (a - 1.0).abs()
+            );
+        }
     }
 }

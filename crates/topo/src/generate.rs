@@ -1,4 +1,10 @@
-//! Mesh generators: a graded structured rectangle and a Delaunay-quality unstructured rectangle.
+//! Mesh generators: a graded structured rectangle, a graded quadtree rectangle and a
+//! Delaunay-quality unstructured rectangle.
+//!
+//! [`StructuredRectangle`] is a tensor grid: when the domain is much larger than the fine zone
+//! its graded columns become slivers (0.5° at a 1 m domain around a 1 mm fine zone). Use
+//! [`GradedRectangle`] (2:1 quadtree with transition triangles, ≥ 30° everywhere) for such
+//! domains, e.g. KGD scenes whose domain must be ≥ 10× the final half-length.
 //!
 //! Structured patterns confine cracks to their three edge directions (here 0°, 90° and ±45°),
 //! so a crack-path study on them measures the mesh as much as the physics; use
@@ -9,6 +15,9 @@ use crate::error::TopoError;
 use crate::mesh::{FacetKind, Mesh, NodeId};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+mod graded;
+pub use graded::GradedRectangle;
 
 /// Largest number of elements a generator will build (keeps allocation bounded on bad input).
 pub const MAX_GENERATED_ELEMENTS: usize = 1 << 28;

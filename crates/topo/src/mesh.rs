@@ -682,6 +682,15 @@ impl Mesh {
     /// Reserves room for `nodes` more duplicated nodes and `cohesives` more cohesive elements,
     /// so that the next insertions never reallocate the per-node arrays (whose one-off doubling
     /// otherwise costs `O(num_nodes)` once).
+    ///
+    /// **Callers planning many insertions** (a FEM with an insertion budget) should call this
+    /// once, right after building the mesh. Each insertion or cut adds one cohesive element (a
+    /// cut none) and at most two nodes; a single crack of `k` facets adds at most `k + 1`
+    /// nodes (`k − 1` for an interior crack, `k` from one boundary), so
+    /// `mesh.reserve(k + 1, k)` covers it; `mesh.reserve(2 * k, k)` covers any `k`
+    /// insertions. The fan array never grows, and the sets are not affected. Without it the
+    /// results are identical; only the first duplication pays a one-off copy (measured in
+    /// `docs/performance/topo.md`: 2.15× vs 1.20× the 10k-insertion time at 1M elements).
     pub fn reserve(&mut self, nodes: usize, cohesives: usize) {
         self.coords.reserve(nodes);
         self.fan_start.reserve(nodes);
