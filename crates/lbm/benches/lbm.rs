@@ -39,6 +39,23 @@ fn copy_bandwidth(threads: usize, bytes_each: usize) -> f64 {
     2.0 * bytes_each as f64 / best
 }
 
+/// Bandwidth of one glibc `memcpy` over the whole array (bytes read + written per second).
+/// At this size glibc switches to non-temporal stores, so this copy pays no read-for-ownership
+/// on the destination, while the chunked copy above (like the LBM kernel) does.
+fn memcpy_bandwidth(bytes_each: usize) -> f64 {
+    let n = bytes_each / 8;
+    let a = vec![1.0f64; n];
+    let mut b = vec![0.0f64; n];
+    let mut best = f64::INFINITY;
+    for _ in 0..4 {
+        let t = Instant::now();
+        b.copy_from_slice(black_box(&a));
+        black_box(&b);
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    2.0 * bytes_each as f64 / best
+}
+
 fn all_fluid<T: Real>() -> Lattice<T> {
     let mut c = Config::new(NX, NY, 0.8);
     c.pressure_drop_x = 1e-6;
@@ -82,17 +99,21 @@ fn bench_large(c: &mut Criterion) {
     for threads in [1usize, 2] {
         let bw64 = copy_bandwidth(threads, cells * 9 * 8);
         let bw32 = copy_bandwidth(threads, cells * 9 * 4);
+        let mc64 = memcpy_bandwidth(cells * 9 * 8);
         eprintln!(
-            "copy bandwidth ({threads} thr): {:.2} GB/s (fp64-size arrays), {:.2} GB/s (fp32-size)",
+            "copy bandwidth ({threads} thr): {:.2} GB/s (fp64-size arrays), {:.2} GB/s (fp32-size); \
+             whole-array memcpy (non-temporal, 1 thr) {:.2} GB/s",
             bw64 / 1e9,
-            bw32 / 1e9
+            bw32 / 1e9,
+            mc64 / 1e9
         );
         {
             let mut lat = all_fluid::<f64>();
             let (m, r) = measure(&mut lat, threads, bw64, 4);
             eprintln!(
-                "SUMMARY all-fluid fp64 {threads} thr: {m:.1} MLUPS, {:.0} % of copy bandwidth",
-                100.0 * r
+                "SUMMARY all-fluid fp64 {threads} thr: {m:.1} MLUPS, {:.0} % of copy bandwidth, {:.0} % of memcpy",
+                100.0 * r,
+                100.0 * r * bw64 / mc64
             );
             let p = pool(threads);
             g.bench_function(format!("all_fluid_f64_{threads}t"), |b| {
@@ -181,8 +202,7 @@ fn bench_crack_band(c: &mut Criterion) {
         b.iter(|| {
             t += 1e-3;
             let [u, l] = crack_faces(t);
-            lat.update_object(0, u).unwrap();
-            lat.update_object(1, l).unwrap();
+            lat.update_objects(vec![(0, u), (1, l)]).unwrap();
             lat.step().unwrap();
             black_box(lat.face_forces(0, 2.0).unwrap());
             black_box(lat.face_forces(1, 2.0).unwrap());

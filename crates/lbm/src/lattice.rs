@@ -302,6 +302,7 @@ pub struct Lattice<T: Real = f64> {
     sources: BTreeMap<u32, f64>,
     plan: Vec<RowPlan>,
     gen_index: Vec<u32>,
+    mark: Vec<bool>,
     step: u64,
     obj_forces: Vec<ObjectForce>,
     edge_forces: Vec<Vec<[f64; 2]>>,
@@ -435,6 +436,7 @@ impl<T: Real> Lattice<T> {
             sources: BTreeMap::new(),
             plan: vec![RowPlan::default(); cfg.ny],
             gen_index: vec![NONE; n],
+            mark: Vec::new(),
             step: 0,
             obj_forces: Vec::new(),
             edge_forces: Vec::new(),
@@ -595,14 +597,21 @@ impl<T: Real> Lattice<T> {
         let cols = &self.col_edges[o];
         let lo = x.saturating_sub(reach);
         let hi = (x + reach).min(self.cfg.nx - 1);
-        let mut cand: Vec<usize> = (lo..=hi)
-            .flat_map(|c| cols[c].iter().map(|&k| k as usize))
-            .collect();
-        cand.sort_unstable();
-        cand.dedup();
         let obj = &self.objects[o];
-        let r = obj
-            .nearest_on_edges(p, cand.into_iter())
+        // nearest edge among those in the nearby columns, ties to the lowest edge index
+        // (the same choice as a search over the sorted, de-duplicated candidates), no allocation
+        let mut best: Option<(usize, f64, f64)> = None;
+        for c in lo..=hi {
+            for &k in &cols[c] {
+                let k = k as usize;
+                if let Some(r) = obj.nearest_on_edges(p, std::iter::once(k))
+                    && best.is_none_or(|b| r.2 < b.2 || (r.2 == b.2 && k < b.0))
+                {
+                    best = Some(r);
+                }
+            }
+        }
+        let r = best
             .filter(|r| r.2 <= reach as f64)
             .or_else(|| obj.nearest_on_edges(p, 0..obj.edge_count()));
         r.map(|(k, t, _)| (k, t)).unwrap_or((0, 0.0))
@@ -636,44 +645,82 @@ impl<T: Real> Lattice<T> {
     }
 
     /// Moves object `k` to a new shape (same vertex count or not) and recomputes the solid
-    /// fractions only for cells within 2 cells of the bounding boxes of its old and new edges.
-    /// Cells that become fully solid hand their fluid to their active neighbours; cells that
-    /// open are initialised at the mean pressure of their active neighbours and the solid
-    /// velocity. Valid while far-field cells do not change side (moves below ~1 cell per call).
+    /// fractions only for cells within 2 cells of the bounding boxes of its edges that moved
+    /// (all edges when the vertex count changes). Cells that become fully solid hand their
+    /// fluid to their active neighbours; cells that open are initialised at the mean pressure
+    /// of their active neighbours and the solid velocity. Valid while far-field cells do not
+    /// change side (moves below ~1 cell per call). See [`Self::update_objects`] to move
+    /// several objects at once (one plan rebuild).
     pub fn update_object(
         &mut self,
         k: usize,
         obj: SolidObject,
     ) -> Result<GeometryUpdate, LbmError> {
-        if k >= self.objects.len() {
+        self.update_objects(vec![(k, obj)])
+    }
+
+    /// Moves several objects at once: like [`Self::update_object`] for each, but the cells
+    /// near all moved edges are recomputed together and every touched row plan is rebuilt
+    /// once. An object listed twice takes its last shape.
+    pub fn update_objects(
+        &mut self,
+        moves: Vec<(usize, SolidObject)>,
+    ) -> Result<GeometryUpdate, LbmError> {
+        if let Some(&(k, _)) = moves.iter().find(|m| m.0 >= self.objects.len()) {
             return Err(LbmError::Geometry {
                 object: k,
                 reason: "no such object",
             });
         }
         let (nx, ny) = (self.cfg.nx as i64, self.cfg.ny as i64);
-        let mut mark = vec![false; (nx * ny) as usize];
-        for o in [&self.objects[k], &obj] {
-            for e in 0..o.edge_count() {
-                let (a, b) = o.edge(e);
-                let x0 = (a[0].min(b[0]).floor() as i64 - 2).max(0);
-                let x1 = (a[0].max(b[0]).floor() as i64 + 2).min(nx - 1);
-                let y0 = (a[1].min(b[1]).floor() as i64 - 2).max(0);
-                let y1 = (a[1].max(b[1]).floor() as i64 + 2).min(ny - 1);
-                for y in y0..=y1 {
-                    for x in x0..=x1 {
-                        mark[(y * nx + x) as usize] = true;
+        let mut mark = std::mem::take(&mut self.mark);
+        mark.clear();
+        mark.resize((nx * ny) as usize, false);
+        let mut cells: Vec<u32> = Vec::new();
+        let mut mark_edge = |a: [f64; 2], b: [f64; 2], cells: &mut Vec<u32>| {
+            let x0 = (a[0].min(b[0]).floor() as i64 - 2).max(0);
+            let x1 = (a[0].max(b[0]).floor() as i64 + 2).min(nx - 1);
+            let y0 = (a[1].min(b[1]).floor() as i64 - 2).max(0);
+            let y1 = (a[1].max(b[1]).floor() as i64 + 2).min(ny - 1);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let c = (y * nx + x) as usize;
+                    if !mark[c] {
+                        mark[c] = true;
+                        cells.push(c as u32);
                     }
                 }
             }
+        };
+        for (k, obj) in moves {
+            let old = &self.objects[k];
+            let same_n = old.edge_count() == obj.edge_count();
+            for o in [old, &obj] {
+                for e in 0..o.edge_count() {
+                    // an edge whose end points and end velocities did not change leaves the
+                    // solid fraction and velocity of every cell near it unchanged
+                    if same_n && {
+                        let n = o.edge_count();
+                        let (i, j) = (e, (e + 1) % n);
+                        old.vertices()[i] == obj.vertices()[i]
+                            && old.vertices()[j] == obj.vertices()[j]
+                            && old.velocities()[i] == obj.velocities()[i]
+                            && old.velocities()[j] == obj.velocities()[j]
+                    } {
+                        continue;
+                    }
+                    let (a, b) = o.edge(e);
+                    mark_edge(a, b, &mut cells);
+                }
+            }
+            self.col_edges[k] = self.build_col_edges(&obj);
+            self.edge_forces[k] = vec![[0.0; 2]; obj.edge_count()];
+            self.objects[k] = obj;
         }
-        self.col_edges[k] = self.build_col_edges(&obj);
-        self.objects[k] = obj;
-        self.edge_forces[k] = vec![[0.0; 2]; self.objects[k].edge_count()];
-        let cells: Vec<u32> = (0..mark.len() as u32)
-            .filter(|&c| mark[c as usize])
-            .collect();
-        Ok(self.recompute_cells(&cells, false))
+        cells.sort_unstable();
+        let upd = self.recompute_cells(&cells, false);
+        self.mark = mark;
+        Ok(upd)
     }
 
     fn recompute_cells(&mut self, cells: &[u32], full: bool) -> GeometryUpdate {
@@ -748,6 +795,12 @@ impl<T: Real> Lattice<T> {
             } else {
                 let (x, y) = (c as usize % nx, c as usize / nx);
                 let p = [x as f64 + 0.5, y as f64 + 0.5];
+                // B depends on the cell's fluid fraction 1 − Σε (seed Eq. 7 with ε the cell's
+                // solid fraction): B_total = B(Σε), split among the objects in proportion to
+                // their ε_s. With one object this is B(ε_s); with two faces in one cell
+                // (crack tip) B(ε_1) + B(ε_2) < B(ε_1 + ε_2) would count the other face's
+                // solid as fluid and make the cell far too permeable.
+                let b_tot = weight(self.cfg.weighting, tot, tau);
                 let sh = list
                     .iter()
                     .map(|&(o, e)| {
@@ -755,7 +808,11 @@ impl<T: Real> Lattice<T> {
                         SolidShare {
                             object: o,
                             eps: e,
-                            b: weight(self.cfg.weighting, e, tau),
+                            b: if list.len() == 1 {
+                                b_tot
+                            } else {
+                                b_tot * e / tot
+                            },
                             v: self.objects[o as usize].velocity_on_edge(edge, t),
                             edge: edge as u32,
                         }
@@ -1347,6 +1404,27 @@ impl<T: Real> Lattice<T> {
         3.0 * s
     }
 
+    /// Whether object `o` contains `p` (a point inside the grid's x-range): even–odd rule
+    /// with a vertical ray, which only meets the edges listed for the point's column.
+    fn object_contains(&self, o: usize, p: [f64; 2]) -> bool {
+        let nx = self.cfg.nx;
+        if !(p[0] >= 0.0 && p[0] < nx as f64) {
+            return self.objects[o].contains(p);
+        }
+        let obj = &self.objects[o];
+        let mut inside = false;
+        for &k in &self.col_edges[o][p[0] as usize] {
+            let (a, b) = obj.edge(k as usize);
+            if (a[0] > p[0]) != (b[0] > p[0]) {
+                let y = a[1] + (p[0] - a[0]) * (b[1] - a[1]) / (b[0] - a[0]);
+                if p[1] < y {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+
     /// Face traction per edge of object `k`: ∫ (−δp n + σ'·n) ds along each edge, with δp and
     /// the viscous stress σ' interpolated (bilinear over active cells, renormalised) at
     /// `samples_per_cell` points per cell length; n points from the solid into the fluid.
@@ -1386,7 +1464,7 @@ impl<T: Real> Lattice<T> {
                 }
                 // wetted only if a point 1e-3 cell off the face on the fluid side lies in no object
                 let probe = [px + 1e-3 * n[0], py + 1e-3 * n[1]];
-                if self.objects.iter().any(|o| o.contains(probe)) {
+                if (0..self.objects.len()).any(|o| self.object_contains(o, probe)) {
                     continue;
                 }
                 let gx = px - 0.5;
@@ -1543,16 +1621,19 @@ fn guo(ux: f64, uy: f64, fx: f64, fy: f64, om: f64, om_m: f64, out: &mut [f64; 9
 
 impl<T: Real> Ctx<'_, T> {
     fn row(&self, y: usize, drow: &mut [T], p: &mut RowPlan) {
-        let mut acc = 0.0;
+        let mut bad = false;
+        #[cfg(target_arch = "x86_64")]
+        let wide = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let wide = false;
         for &(x0, x1) in &p.runs {
-            acc += match (self.has_force, self.trt) {
-                (false, false) => self.fast_run::<false, false>(y, x0 as usize, x1 as usize, drow),
-                (true, false) => self.fast_run::<true, false>(y, x0 as usize, x1 as usize, drow),
-                (false, true) => self.fast_run::<false, true>(y, x0 as usize, x1 as usize, drow),
-                (true, true) => self.fast_run::<true, true>(y, x0 as usize, x1 as usize, drow),
+            let (x0, x1) = (x0 as usize, x1 as usize);
+            bad |= if wide {
+                self.runs_wide(y, x0, x1, drow)
+            } else {
+                self.runs_base(y, x0, x1, drow)
             };
         }
-        let mut bad = !acc.is_finite();
         let RowPlan {
             cells,
             psm,
@@ -1576,6 +1657,41 @@ impl<T: Real> Ctx<'_, T> {
         p.bad = bad;
     }
 
+    /// Plain-fluid run with the build's baseline instruction set.
+    #[inline(always)]
+    fn runs_base(&self, y: usize, x0: usize, x1: usize, drow: &mut [T]) -> bool {
+        match (self.has_force, self.trt) {
+            (false, false) => self.fast_run::<false, false>(y, x0, x1, drow),
+            (true, false) => self.fast_run::<true, false>(y, x0, x1, drow),
+            (false, true) => self.fast_run::<false, true>(y, x0, x1, drow),
+            (true, true) => self.fast_run::<true, true>(y, x0, x1, drow),
+        }
+    }
+
+    /// Plain-fluid run compiled for AVX2 (4 f64 lanes instead of SSE2's 2). Only the
+    /// instruction set differs: Rust never contracts a·b + c into an FMA, so every operation
+    /// and its rounding is the same as in [`Self::runs_base`] and results are bit-identical.
+    #[cfg(target_arch = "x86_64")]
+    fn runs_wide(&self, y: usize, x0: usize, x1: usize, drow: &mut [T]) -> bool {
+        #[target_feature(enable = "avx2")]
+        fn go<T: Real>(c: &Ctx<'_, T>, y: usize, x0: usize, x1: usize, drow: &mut [T]) -> bool {
+            c.runs_base(y, x0, x1, drow)
+        }
+        // SAFETY: only called after `is_x86_feature_detected!("avx2")` returned true.
+        unsafe { go(self, y, x0, x1, drow) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    fn runs_wide(&self, y: usize, x0: usize, x1: usize, drow: &mut [T]) -> bool {
+        self.runs_base(y, x0, x1, drow)
+    }
+
+    /// Plain-fluid run \[x0, x1) of row y: fused pull stream + collide. Every direction is
+    /// one contiguous source slice (the row above/below, shifted by −e_x) and one contiguous
+    /// destination slice, all of the run's length, so the loop has no index arithmetic, no
+    /// bounds checks and no branches; the only cross-cell state is an OR of "non-finite"
+    /// flags (an integer reduction), which leaves LLVM free to vectorise. The per-cell
+    /// floating-point operations and their order are those of [`collide_fluid`].
+    /// Returns `true` if a non-finite value was written.
     #[inline(always)]
     fn fast_run<const FORCE: bool, const TRT: bool>(
         &self,
@@ -1583,20 +1699,34 @@ impl<T: Real> Ctx<'_, T> {
         x0: usize,
         x1: usize,
         drow: &mut [T],
-    ) -> f64 {
+    ) -> bool {
         let nx = self.nx;
         let ny = self.ny;
         let n = x1 - x0;
-        let s: [&[T]; 9] = std::array::from_fn(|a| {
+        let src = |a: usize| -> &[T] {
             let ys = (y as i64 - E[a][1] as i64).rem_euclid(ny as i64) as usize;
             let st = ((ys * 9 + a) * nx + x0) as i64 - E[a][0] as i64;
             &self.src[st as usize..st as usize + n]
-        });
-        let [s0, s1, s2, s3, s4, s5, s6, s7, s8] = s;
+        };
+        let (s0, s1, s2, s3, s4, s5, s6, s7, s8) = (
+            src(0),
+            src(1),
+            src(2),
+            src(3),
+            src(4),
+            src(5),
+            src(6),
+            src(7),
+            src(8),
+        );
         let mut it = drow.chunks_exact_mut(nx);
         let mut nd = || -> &mut [T] { &mut it.next().expect("row has 9 direction blocks")[x0..x1] };
         let (d0, d1, d2, d3, d4, d5, d6, d7, d8) =
             (nd(), nd(), nd(), nd(), nd(), nd(), nd(), nd(), nd());
+        let (om, om_m) = (self.omega, self.omega_m);
+        let (fx, fy) = (self.force[0], self.force[1]);
+        let mut bad = false;
+        // all 18 slices have length n: the compiler drops every bounds check in the loop
         let (s0, s1, s2, s3, s4, s5, s6, s7, s8) = (
             &s0[..n],
             &s1[..n],
@@ -1619,9 +1749,6 @@ impl<T: Real> Ctx<'_, T> {
             &mut d7[..n],
             &mut d8[..n],
         );
-        let (om, om_m) = (self.omega, self.omega_m);
-        let (fx, fy) = (self.force[0], self.force[1]);
-        let mut acc = 0.0;
         for i in 0..n {
             let f = [
                 s0[i].to_f64(),
@@ -1647,8 +1774,9 @@ impl<T: Real> Ctx<'_, T> {
             if FORCE {
                 guo(ux, uy, fx, fy, om, om_m, &mut post);
             }
-            // any non-finite output makes the row sum non-finite (checked after the row)
-            acc += post[0]
+            // a non-finite output makes this sum non-finite; OR-ing booleans is an integer
+            // reduction (an f64 running sum would serialise the loop)
+            let sum = post[0]
                 + post[1]
                 + post[2]
                 + post[3]
@@ -1657,6 +1785,7 @@ impl<T: Real> Ctx<'_, T> {
                 + post[6]
                 + post[7]
                 + post[8];
+            bad |= !sum.is_finite();
             d0[i] = T::from_f64(post[0]);
             d1[i] = T::from_f64(post[1]);
             d2[i] = T::from_f64(post[2]);
@@ -1667,7 +1796,7 @@ impl<T: Real> Ctx<'_, T> {
             d7[i] = T::from_f64(post[7]);
             d8[i] = T::from_f64(post[8]);
         }
-        acc
+        bad
     }
 
     /// Gathers the pre-collision populations of a general cell; writes link forces if asked.

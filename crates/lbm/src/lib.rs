@@ -63,9 +63,17 @@
 //! ## Performance
 //! Two grids, structure of arrays within each row (layout `\[y\]\[α\]\[x\]`), fused pull stream–collide;
 //! rows run in parallel with rayon and every reduction is summed in row order, so results do
-//! not depend on the thread count. Pure-fluid runs use a vectorisable kernel; partial cells,
-//! cells next to solids and boundary cells go through a general path with precomputed
-//! links. Storage may be `f32` (`Lattice<f32>`), computation is always f64.
+//! not depend on the thread count. Each row is split into runs of plain fluid cells and
+//! special cells: a run is updated by a branch-free loop over contiguous, shifted row
+//! slices (one per direction, no index arithmetic or bounds checks), which LLVM vectorises;
+//! on x86_64 it is dispatched at run time to an AVX2 build of the same code (no FMA
+//! contraction, so results are bit-identical to the baseline build). Partial cells, cells
+//! next to solids and boundary cells go through a general path with precomputed links.
+//! Storage may be `f32` (`Lattice<f32>`), computation is always f64.
+//!
+//! **Shared cells.** When several objects cut one cell, the weight is taken from the cell's
+//! total solid fraction, B_total = B(Σε_s), and split in proportion to ε_s (with one object
+//! this is B(ε_s)); summing per-object B(ε_s) would count the other face's solid as fluid.
 #![warn(missing_docs)]
 // Direction loops index several D2Q9 tables (E, W, OPP) at once; iterators would obscure them.
 #![allow(clippy::needless_range_loop)]

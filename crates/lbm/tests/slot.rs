@@ -227,18 +227,21 @@ fn tapered_slot_flux_and_wall_load_follow_cubic_law() {
 #[test]
 #[cfg_attr(not(feature = "slow-tests"), ignore)]
 fn tapered_slot_below_one_cell_is_measured() {
-    // Aperture 10 → 0.5 cell (the crack tip): the last ~50 cells are narrower than one cell.
-    // PSM cannot resolve a parabola there; the measured flux ratio is documented in
-    // docs/validation/lbm.md. The flow must stay finite and positive.
-    // Measured (docs/validation/lbm.md): 10→2: Q/Q_cl = 1.056 (τ 0.6), 1.165 (0.8), 1.30 (1.0);
-    // 10→0.5: 3.6 at τ = 0.8 — sub-cell gaps are far more permeable than w³/12.
-    for w1 in [2.0, 1.0, 0.5] {
+    // Aperture 10 → w1 ≤ 2 cells (the crack tip). The 5 % flux bound is NOT met here;
+    // this test pins the documented behaviour (docs/validation/lbm.md) so that a change shows:
+    // PSM over-predicts the flux of gaps of a few cells (the τ-dependent wall offset, ≈ +0.02
+    // … +0.07 cell at τ = 0.8 … 1, is amplified by w³) and sub-cell gaps (each face in its
+    // own partial cell) are far more permeable than w³/12. Measured at τ = 0.8:
+    // Q/Q_cl = 1.165 (w1 = 2), 1.591 (1), 3.635 (0.5); F/F_cl = 0.984, 0.965, 0.935.
+    // Bands: ±5 % of the measured ratios; the wall load (set by the pressure, not the
+    // flux) within 7 % of the cubic-law load down to half a cell.
+    for (w1, lo, hi) in [(2.0, 1.10, 1.23), (1.0, 1.51, 1.67), (0.5, 3.45, 3.82)] {
         let (qr, fr) = tapered(10.0, w1, 160, 0.8, Collision::Bgk);
         println!("taper 10->{w1}: Q/Q_cl = {qr:.4}, F/F_cl = {fr:.4}");
         assert!(
-            qr.is_finite() && qr > 1.0,
-            "sub-cell ends over-predict the flux: {qr}"
+            qr > lo && qr < hi,
+            "w1 {w1}: flux ratio {qr} outside [{lo}, {hi}]"
         );
-        assert!(fr.is_finite() && fr > 0.0);
+        assert!((fr - 1.0).abs() < 0.07, "w1 {w1}: load ratio {fr}");
     }
 }
