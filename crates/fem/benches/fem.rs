@@ -1,14 +1,45 @@
 //! Benchmarks of hydrofrac-fem: internal-force updates on a 1 M-element mesh with 1 and 2
-//! threads, against a copy kernel measured in the same run (memory-bandwidth limit).
+//! threads (fused tile kernel and the two-pass reference kernel), against a copy kernel measured
+//! in the same run (memory-bandwidth limit).
 //!
-//! Run with `cargo bench -p hydrofrac-fem -- --warm-up-time 1 --measurement-time 3`.
+//! Run with `cargo bench -p hydrofrac-fem --bench fem -- --warm-up-time 1 --measurement-time 3`.
+//! Besides criterion's figures, a best-of-N table (interleaved copy and kernel rounds, robust
+//! against other processes on a shared machine) is printed to stderr with bandwidth ratios.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hydrofrac_fem::{BilinearLaw, ElasticMaterial, Model};
 use hydrofrac_topo::generate::StructuredRectangle;
 use std::hint::black_box;
+use std::time::Instant;
+
+/// Copy kernel: 2 × 256 MiB arrays (beyond the last-level cache); read + write counted.
+struct Copy {
+    src: Vec<f64>,
+    dst: Vec<f64>,
+}
+
+impl Copy {
+    fn new() -> Self {
+        Copy {
+            src: vec![1.0f64; 32 << 20],
+            dst: vec![0.0f64; 32 << 20],
+        }
+    }
+    fn bytes(&self) -> f64 {
+        2.0 * 8.0 * self.src.len() as f64
+    }
+    fn run(&mut self) {
+        self.dst.copy_from_slice(black_box(&self.src));
+        black_box(&self.dst);
+    }
+}
+
+fn best_and_median(mut t: Vec<f64>) -> (f64, f64) {
+    t.sort_by(f64::total_cmp);
+    (t[0], t[t.len() / 2])
+}
 
 fn bench(c: &mut Criterion) {
-    let n_side = 708.0; // 708² × 2 ≈ 1.0 M triangles: ~220 MB of state, beyond the 300 MiB LLC with the copy arrays
+    let n_side = 708.0; // 708² × 2 ≈ 1.0 M triangles
     let mesh = StructuredRectangle {
         width: 1.0,
         height: 1.0,
@@ -25,35 +56,91 @@ fn bench(c: &mut Criterion) {
     let n = 2 * model.num_nodes();
     let u: Vec<f64> = (0..n).map(|i| 1e-6 * ((i as f64) * 0.37).sin()).collect();
     model.set_state(&u, &vec![0.0; n]).unwrap();
-    let bytes = model.internal_force_bytes();
+    let ne = model.mesh().num_elements() as f64;
+    let fused_bytes = model.internal_force_bytes();
+    let two_bytes = model.internal_force_bytes_two_pass();
     eprintln!(
-        "mesh: {} elements, {} nodes, {:.1} MB moved per update ({:.1} B/element)",
-        model.mesh().num_elements(),
+        "mesh: {} elements, {} nodes; fused kernel: {} (redundancy {:.3}), {:.1} B/element; \
+         two-pass: {:.1} B/element",
+        ne,
         model.num_nodes(),
-        bytes / 1e6,
-        bytes / model.mesh().num_elements() as f64
+        model.uses_fused_internal_force(),
+        model.internal_force_redundancy(),
+        fused_bytes / ne,
+        two_bytes / ne
     );
+    let mut copy = Copy::new();
+    let pools: Vec<_> = [1, 2]
+        .iter()
+        .map(|&t| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+        })
+        .collect();
+
+    // best-of-N, interleaved so that copy and kernels see the same machine load
+    let rounds = 15;
+    let mut tc = vec![];
+    let mut tk = vec![vec![]; 4];
+    for _ in 0..rounds {
+        let s = Instant::now();
+        copy.run();
+        tc.push(s.elapsed().as_secs_f64());
+        for (p, pool) in pools.iter().enumerate() {
+            pool.install(|| {
+                let s = Instant::now();
+                model.update_internal_force();
+                tk[2 * p].push(s.elapsed().as_secs_f64());
+                let s = Instant::now();
+                model.update_internal_force_two_pass();
+                tk[2 * p + 1].push(s.elapsed().as_secs_f64());
+            });
+        }
+    }
+    let (cb, cm) = best_and_median(tc);
+    let bw = copy.bytes() / cb;
+    eprintln!(
+        "best of {rounds}: copy {:.1} ms (median {:.1}) = {:.2} GiB/s",
+        1e3 * cb,
+        1e3 * cm,
+        bw / (1u64 << 30) as f64
+    );
+    for (k, t) in tk.into_iter().enumerate() {
+        let (b, m) = best_and_median(t);
+        let (name, bytes) = if k % 2 == 0 {
+            ("fused   ", fused_bytes)
+        } else {
+            ("two-pass", two_bytes)
+        };
+        eprintln!(
+            "best of {rounds}: {name} {} thread(s): {:.1} ms (median {:.1}), {:.1} M elements/s, \
+             {:.2} GiB/s, ratio to copy {:.2}",
+            1 + k / 2,
+            1e3 * b,
+            1e3 * m,
+            ne / b / 1e6,
+            bytes / b / (1u64 << 30) as f64,
+            bytes / b / bw
+        );
+    }
+
     let mut g = c.benchmark_group("fem");
     g.sample_size(10);
-    // copy kernel: 512 MB read + write-allocate + write of 2 × 256 MB arrays
-    let src = vec![1.0f64; 32 << 20];
-    let mut dst = vec![0.0f64; 32 << 20];
-    g.throughput(Throughput::Bytes(2 * 8 * src.len() as u64));
-    g.bench_function("copy_256MiB", |b| {
-        b.iter(|| {
-            dst.copy_from_slice(black_box(&src));
-            black_box(&dst);
-        })
-    });
-    g.throughput(Throughput::Bytes(bytes as u64));
-    for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+    g.throughput(Throughput::Bytes(copy.bytes() as u64));
+    g.bench_function("copy_256MiB", |b| b.iter(|| copy.run()));
+    for (p, pool) in pools.iter().enumerate() {
+        let threads = p + 1;
+        g.throughput(Throughput::Bytes(fused_bytes as u64));
         g.bench_function(
             format!("internal_force_1M_elements_{threads}_threads"),
             |b| pool.install(|| b.iter(|| model.update_internal_force())),
+        );
+        g.throughput(Throughput::Bytes(two_bytes as u64));
+        g.bench_function(
+            format!("internal_force_two_pass_1M_elements_{threads}_threads"),
+            |b| pool.install(|| b.iter(|| model.update_internal_force_two_pass())),
         );
     }
     g.finish();

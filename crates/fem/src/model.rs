@@ -15,6 +15,15 @@ use crate::timestep::{LambdaEstimate, lanczos_max};
 /// Elements per parallel work unit (fixed, so results never depend on the thread count).
 const CHUNK: usize = 2048;
 
+/// Nodes per tile of the fused internal-force kernel. Any tile size gives bit-identical forces
+/// (each node sums its element contributions in ascending element order); this one keeps a
+/// tile's forces (256 KiB) and displacement window in L2.
+const TILE: usize = 16384;
+
+/// The fused kernel is used while it recomputes at most this many times the element count
+/// (elements shared by two tiles are computed by both); beyond, the two-pass kernel is used.
+const MAX_TILE_REDUNDANCY: f64 = 1.5;
+
 /// A displacement component.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dof {
@@ -192,6 +201,10 @@ pub struct Model<L: CohesiveLaw> {
     stress: Vec<[f64; 3]>,
     gptr: Vec<u32>,
     gidx: Vec<u32>,
+    // fused kernel: per node tile, ascending runs [start, end) of the elements incident to it
+    tile_ptr: Vec<u32>,
+    tile_runs: Vec<[u32; 2]>,
+    tile_elements: usize,
     // cohesive
     coh: Vec<CohesiveSlot<L::State>>,
     laws: Vec<L>,
@@ -251,6 +264,9 @@ impl<L: CohesiveLaw> Model<L> {
             stress: vec![],
             gptr: vec![],
             gidx: vec![],
+            tile_ptr: vec![],
+            tile_runs: vec![],
+            tile_elements: 0,
             coh: vec![],
             laws: vec![],
             pressures: BTreeMap::new(),
@@ -321,8 +337,9 @@ impl<L: CohesiveLaw> Model<L> {
             self.grad.push(g);
             self.at.push(area * t);
         }
-        self.felem = vec![[0.0; 6]; ne];
-        self.stress = vec![[0.0; 3]; ne];
+        // the two-pass buffer and the stress buffer are sized on first use
+        self.felem = vec![];
+        self.stress = vec![];
         Ok(())
     }
 
@@ -357,6 +374,7 @@ impl<L: CohesiveLaw> Model<L> {
         }
         self.gptr = count;
         self.gidx = idx;
+        self.build_tiles();
         // lumped mass
         let rho = self.material.density();
         let mut mass = vec![0.0; nn];
@@ -422,6 +440,49 @@ impl<L: CohesiveLaw> Model<L> {
         self.rebuild_absorbing();
         self.candidates = None;
         self.dt_cache = None;
+    }
+
+    /// Element runs of the fused kernel (see [`TILE`]); left empty (two-pass kernel) when the
+    /// node numbering is so scattered that tiles would recompute too many elements.
+    fn build_tiles(&mut self) {
+        let nn = self.gptr.len() - 1;
+        let ntiles = nn.div_ceil(TILE);
+        let mut ptr = Vec::with_capacity(ntiles + 1);
+        let mut runs: Vec<[u32; 2]> = vec![];
+        let mut total = 0usize;
+        let mut els: Vec<u32> = vec![];
+        ptr.push(0u32);
+        let limit = (MAX_TILE_REDUNDANCY * self.conn.len() as f64) as usize;
+        for t in 0..ntiles {
+            let (n0, n1) = (t * TILE, ((t + 1) * TILE).min(nn));
+            els.clear();
+            els.extend(
+                self.gidx[self.gptr[n0] as usize..self.gptr[n1] as usize]
+                    .iter()
+                    .map(|&k| k / 6),
+            );
+            els.sort_unstable();
+            els.dedup();
+            total += els.len();
+            if total > limit || runs.len() > u32::MAX as usize / 2 {
+                self.tile_ptr.clear();
+                self.tile_runs.clear();
+                self.tile_elements = 0;
+                return;
+            }
+            let first = runs.len();
+            for &e in &els {
+                let n = runs.len();
+                match runs.last_mut() {
+                    Some(r) if r[1] == e && first < n => r[1] = e + 1,
+                    _ => runs.push([e, e + 1]),
+                }
+            }
+            ptr.push(runs.len() as u32);
+        }
+        self.tile_ptr = ptr;
+        self.tile_runs = runs;
+        self.tile_elements = total;
     }
 
     fn rebuild_absorbing(&mut self) {
@@ -937,55 +998,117 @@ impl<L: CohesiveLaw> Model<L> {
             }
         }
         self.sync_topology();
-        gather(&self.gptr, &self.gidx, &self.felem, &mut self.f_int);
+        // new nodes copied their parent's u: the recomputed element forces equal the old ones
+        self.compute_bulk_forces();
     }
 
     // ------------------------------------------------------------------ forces
 
-    fn need_stress(&self) -> bool {
-        self.extrinsic.is_some()
-    }
-
-    /// Recomputes the bulk internal force (and element stresses) at the current displacement —
-    /// the hot loop of every step, exposed for benchmarking.
+    /// Recomputes the bulk internal force at the current displacement — the hot loop of every
+    /// step, exposed for benchmarking. Uses the fused tile kernel (each node tile computes the
+    /// forces of its incident elements and sums them per node in ascending element order) when
+    /// the node numbering is banded enough, else the two-pass kernel; both give bit-identical
+    /// forces for any thread count.
     pub fn update_internal_force(&mut self) {
         self.compute_bulk_forces();
     }
 
-    /// Compulsory memory traffic of one internal-force update (bytes), counting each array once:
-    /// per element connectivity 12, gradients 48, area 8, stress write 24 (only with extrinsic
-    /// insertion on), element-force write 48
-    /// and read 48, gather indices 12 (+ initial stress 24 if set); per node displacement read 16,
-    /// force write 16, gather pointer 4.
+    /// The same update through the two-pass kernel (per-element force buffer, then a parallel
+    /// node-wise gather over the node→(element, local) CSR) — the reference design, kept for
+    /// comparison and as the fallback; bit-identical to [`Model::update_internal_force`].
+    pub fn update_internal_force_two_pass(&mut self) {
+        self.bulk_forces_two_pass();
+    }
+
+    /// Whether [`Model::update_internal_force`] runs the fused tile kernel (false: two-pass).
+    pub fn uses_fused_internal_force(&self) -> bool {
+        !self.tile_ptr.is_empty()
+    }
+
+    /// Element evaluations per fused update ÷ element count (≥ 1: elements incident to two node
+    /// tiles are computed by both); 1 for the two-pass kernel.
+    pub fn internal_force_redundancy(&self) -> f64 {
+        if self.uses_fused_internal_force() && !self.conn.is_empty() {
+            self.tile_elements as f64 / self.conn.len() as f64
+        } else {
+            1.0
+        }
+    }
+
+    /// Compulsory memory traffic of one [`Model::update_internal_force`] (bytes), counting each
+    /// array once. Fused kernel: per element connectivity 12, gradients 48, area·thickness 8
+    /// (+ initial stress 24 if set); per node displacement read 16, force write 16; per tile run
+    /// 8. Two-pass kernel: see [`Model::internal_force_bytes_two_pass`].
     pub fn internal_force_bytes(&self) -> f64 {
+        if !self.uses_fused_internal_force() {
+            return self.internal_force_bytes_two_pass();
+        }
         let ne = self.conn.len() as f64;
         let nn = self.num_nodes() as f64;
-        let per_e = 12.0
-            + 48.0
-            + 8.0
-            + 96.0
-            + 12.0
-            + if self.s0.is_some() { 24.0 } else { 0.0 }
-            + if self.need_stress() { 24.0 } else { 0.0 };
+        let per_e = 12.0 + 48.0 + 8.0 + if self.s0.is_some() { 24.0 } else { 0.0 };
+        ne * per_e + nn * 32.0 + 8.0 * self.tile_runs.len() as f64
+    }
+
+    /// Compulsory traffic of the two-pass kernel ([`Model::update_internal_force_two_pass`]):
+    /// per element connectivity 12, gradients 48, area 8, element-force write 48 and read 48,
+    /// gather indices 12 (+ initial stress 24 if set); per node displacement read 16, force
+    /// write 16, gather pointer 4.
+    pub fn internal_force_bytes_two_pass(&self) -> f64 {
+        let ne = self.conn.len() as f64;
+        let nn = self.num_nodes() as f64;
+        let per_e = 12.0 + 48.0 + 8.0 + 96.0 + 12.0 + if self.s0.is_some() { 24.0 } else { 0.0 };
         ne * per_e + nn * (16.0 + 16.0 + 4.0)
     }
 
-    /// Bulk internal force into `f_int` (and element stresses).
+    /// Bulk internal force into `f_int` (fused kernel where available).
     fn compute_bulk_forces(&mut self) {
+        if !self.uses_fused_internal_force() {
+            self.bulk_forces_two_pass();
+            return;
+        }
+        let k = TileKernel {
+            d: self.d,
+            u: self.u.as_chunks::<2>().0,
+            conn: &self.conn,
+            grad: &self.grad,
+            at: &self.at,
+        };
+        let tile_ptr = &self.tile_ptr;
+        let runs = &self.tile_runs;
+        let s0 = self.s0.as_deref();
+        self.f_int
+            .par_chunks_mut(2 * TILE)
+            .enumerate()
+            .for_each(|(t, ft)| {
+                let ft = ft.as_chunks_mut::<2>().0;
+                ft.fill([0.0; 2]);
+                let n0 = (t * TILE) as u32;
+                for r in &runs[tile_ptr[t] as usize..tile_ptr[t + 1] as usize] {
+                    let (a, b) = (r[0] as usize, r[1] as usize);
+                    match s0 {
+                        None => k.run(a, b, n0, ft, |_| [0.0; 3]),
+                        Some(s0) => k.run(a, b, n0, ft, |e| s0[e]),
+                    }
+                }
+            });
+    }
+
+    /// Two-pass kernel: element forces into a per-element buffer in parallel, then a parallel
+    /// per-node gather in fixed element order.
+    fn bulk_forces_two_pass(&mut self) {
         let d = self.d;
         let u = &self.u;
         let s0 = self.s0.as_deref();
         let conn = &self.conn;
         let grad = &self.grad;
         let at = &self.at;
-        let with_stress = self.need_stress();
+        self.felem.resize(conn.len(), [0.0; 6]);
         self.felem
             .par_chunks_mut(CHUNK)
-            .zip(self.stress.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(c, (fe, se))| {
+            .for_each(|(c, fe)| {
                 let base = c * CHUNK;
-                for (i, (f, s)) in fe.iter_mut().zip(se.iter_mut()).enumerate() {
+                for (i, f) in fe.iter_mut().enumerate() {
                     let e = base + i;
                     let tri = conn[e];
                     let ue = [
@@ -999,13 +1122,42 @@ impl<L: CohesiveLaw> Model<L> {
                     let g = &grad[e];
                     let sig =
                         element::stress(d, element::strain(g, &ue), s0.map_or([0.0; 3], |s| s[e]));
-                    if with_stress {
-                        *s = sig;
-                    }
                     *f = element::force(g, sig, at[e]);
                 }
             });
         gather(&self.gptr, &self.gidx, &self.felem, &mut self.f_int);
+    }
+
+    /// Element stresses at the current displacement into `stress` (for the insertion check).
+    fn compute_stresses(&mut self) {
+        let d = self.d;
+        let u = &self.u;
+        let s0 = self.s0.as_deref();
+        let conn = &self.conn;
+        let grad = &self.grad;
+        self.stress.resize(conn.len(), [0.0; 3]);
+        self.stress
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, se)| {
+                for (i, s) in se.iter_mut().enumerate() {
+                    let e = c * CHUNK + i;
+                    let tri = conn[e];
+                    let ue = [
+                        u[2 * tri[0] as usize],
+                        u[2 * tri[0] as usize + 1],
+                        u[2 * tri[1] as usize],
+                        u[2 * tri[1] as usize + 1],
+                        u[2 * tri[2] as usize],
+                        u[2 * tri[2] as usize + 1],
+                    ];
+                    *s = element::stress(
+                        d,
+                        element::strain(&grad[e], &ue),
+                        s0.map_or([0.0; 3], |s| s[e]),
+                    );
+                }
+            });
     }
 
     /// Cohesive forces into `f_coh`, updating histories, separations, tractions and the work.
@@ -1590,6 +1742,7 @@ impl<L: CohesiveLaw> Model<L> {
             }
             self.candidates = Some(v);
         }
+        self.compute_stresses();
         let cands = self.candidates.as_deref().unwrap_or(&[]);
         let stress = &self.stress;
         let law = &self.law;
@@ -1718,6 +1871,49 @@ impl<L: CohesiveLaw> Model<L> {
             residual: r,
             converged: r <= tol,
         })
+    }
+}
+
+/// The element data the fused kernel reads.
+struct TileKernel<'a> {
+    d: (f64, f64, f64),
+    u: &'a [[f64; 2]],
+    conn: &'a [[u32; 3]],
+    grad: &'a [[f64; 6]],
+    at: &'a [f64],
+}
+
+impl TileKernel<'_> {
+    /// Adds the forces of elements `a..b` to the tile `ft` of nodes starting at `n0` (nodes
+    /// outside the tile are skipped), in ascending element order.
+    #[inline(always)]
+    fn run(
+        &self,
+        a: usize,
+        b: usize,
+        n0: u32,
+        ft: &mut [[f64; 2]],
+        s0: impl Fn(usize) -> [f64; 3],
+    ) {
+        let len = ft.len() as u32;
+        let conn = &self.conn[a..b];
+        let grad = &self.grad[a..b];
+        let at = &self.at[a..b];
+        let u = self.u;
+        for (i, ((tri, g), &at)) in conn.iter().zip(grad).zip(at).enumerate() {
+            let [u0, u1, u2] = [u[tri[0] as usize], u[tri[1] as usize], u[tri[2] as usize]];
+            let ue = [u0[0], u0[1], u1[0], u1[1], u2[0], u2[1]];
+            let sig = element::stress(self.d, element::strain(g, &ue), s0(a + i));
+            let f = element::force(g, sig, at);
+            for k in 0..3 {
+                let l = tri[k].wrapping_sub(n0);
+                if l < len {
+                    let o = &mut ft[l as usize];
+                    o[0] += f[2 * k];
+                    o[1] += f[2 * k + 1];
+                }
+            }
+        }
     }
 }
 

@@ -610,3 +610,163 @@ fn serial_equals_parallel_bit_for_bit() {
     assert!(u1.iter().zip(&u2).all(|(a, b)| a.to_bits() == b.to_bits()));
     assert_eq!(e1, e2);
 }
+
+// --------------------------------------------------------------------------- far field, mass scaling
+
+/// A right-travelling Gaussian P pulse u_x = A exp(−((x−x₀)/w)²), v_x = −c_p ∂u_x/∂x in a strip
+/// with lateral rollers (a 1-D plane-strain P wave, normal incidence) hits the edge x = L, which
+/// is either fixed or absorbing (Lysmer dashpot ρ c_p per unit area). Returns the fraction of
+/// the initial energy K + U left in the strip after the pulse has had time to come back to the
+/// middle, and the energy booked as absorbed.
+fn pulse_reflection(nx: usize, absorbing: bool) -> (f64, f64) {
+    let (ny, lx) = (2, 1.0);
+    let ly = 2.0 * lx / nx as f64;
+    let mut m = Model::new(grid(lx, ly, nx, ny, 0.0, 1.0, 0), rock(), spare_law()).unwrap();
+    for i in 0..=nx {
+        for j in [0, ny] {
+            m.set_constraint(grid_node(nx, i, j), Dof::Y, Constraint::Fixed)
+                .unwrap();
+        }
+    }
+    let right: Vec<u32> = m
+        .mesh()
+        .boundary_facets()
+        .into_iter()
+        .filter(|&f| {
+            let [a, b] = m.mesh().facet_nodes(f);
+            let c = m.mesh().coordinates();
+            c[a as usize][0] == lx && c[b as usize][0] == lx
+        })
+        .collect();
+    assert_eq!(right.len(), ny);
+    if absorbing {
+        m.set_absorbing_boundary(&right).unwrap();
+    } else {
+        for j in 0..=ny {
+            m.set_constraint(grid_node(nx, nx, j), Dof::X, Constraint::Fixed)
+                .unwrap();
+        }
+    }
+    let cp = rock().p_wave_speed();
+    let (a, x0, w) = (1e-6, 0.4 * lx, 0.05 * lx);
+    let n = m.num_nodes();
+    let (mut u, mut v) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    for (i, p) in m.mesh().coordinates().iter().enumerate() {
+        let s = (p[0] - x0) / w;
+        let g = a * (-s * s).exp();
+        u[2 * i] = g;
+        v[2 * i] = -cp * g * (-2.0 * s / w);
+    }
+    m.set_state(&u, &v).unwrap();
+    let e0 = m.energies().kinetic + m.energies().strain;
+    // the front reaches x = L at (L − x₀ − 3w)/c_p; wait until a reflection is back at x ≈ L/2
+    while m.time() < (2.0 * lx - x0 - 0.5 * lx) / cp {
+        m.step().unwrap();
+    }
+    let e = m.energies();
+    ((e.kinetic + e.strain) / e0, e.damping / e0)
+}
+
+/// Lysmer's dashpot is exact for a normally incident P wave in the continuum; on the lumped
+/// mesh the reflection coefficient grows with (k h)² (the discrete impedance of the last node
+/// differs from ρ c_p at finite k h), so the reflected energy must be small and shrink under
+/// refinement. Bounds: < 1 % of the energy at w/h = 10 (measured ≈ 2e-4; 1 % is the "few
+/// percent" of the requirement with a margin for the (k h)² term, and still fails by ~100× for a
+/// fixed edge, which keeps ≈ 100 %); halving h must cut the reflection at least 2× (the (k h)²
+/// law predicts 4×). The energy that left the strip must be booked as absorbing-boundary
+/// damping (balance within 1 %: Verlet's O((ω Δt)²) energy error plus the dashpot's explicit lag).
+#[test]
+fn absorbing_boundary_reflects_a_few_percent_fixed_edge_reflects_all() {
+    let (r_fixed, d_fixed) = pulse_reflection(200, false);
+    let (r_coarse, d_coarse) = pulse_reflection(200, true);
+    let (r_fine, d_fine) = pulse_reflection(400, true);
+    eprintln!(
+        "P pulse at an edge: fixed edge keeps {r_fixed:.4} of the energy; absorbing edge keeps \
+         {r_coarse:.2e} (w/h = 10) and {r_fine:.2e} (w/h = 20); absorbed {d_coarse:.4} / {d_fine:.4}"
+    );
+    assert!(
+        r_fixed > 0.98 && d_fixed == 0.0,
+        "fixed edge must reflect the pulse"
+    );
+    assert!(r_coarse < 0.01, "absorbing edge reflects {r_coarse}");
+    assert!(
+        r_fine < 0.5 * r_coarse,
+        "no (k h)² convergence: {r_fine} vs {r_coarse}"
+    );
+    assert!((r_coarse + d_coarse - 1.0).abs() < 0.01);
+    assert!((r_fine + d_fine - 1.0).abs() < 0.01);
+}
+
+/// Mass scaling by ρ_e ← ρ_e (target/Δt_e)²: on a uniform mesh every element gets the same
+/// factor f, so M⁻¹K scales by 1/f and the global stable step must scale by exactly √f (to the
+/// Lanczos tolerance, 1e-3); the reported added mass must equal the change of the lumped nodal
+/// masses (round-off, 1e-12); on a graded mesh only the small elements are scaled, and the new
+/// global limit must still be ≥ the target (the element-by-element bound λ_max ≤ maxₑ λₑ).
+/// A slow pull of the scaled bar then reports its kinetic/strain energy ratio, which must stay
+/// below 5 % (the usual quasi-static guideline) when the pull ramps up over ≫ the first period.
+#[test]
+fn mass_scaling_reports_added_mass_and_scales_the_step_by_sqrt_factor() {
+    let total = |m: &Model<BilinearLaw>| m.mass().iter().sum::<f64>();
+    // uniform mesh: one factor for all
+    let mut m = Model::new(grid(1.0, 0.5, 20, 10, 0.0, 1.0, 0), rock(), spare_law()).unwrap();
+    let (dt0, m0) = (m.stable_time_step().limit, total(&m));
+    let target = 1.5 * dt0;
+    let s = m.apply_mass_scaling(target).unwrap();
+    let (dt1, m1) = (m.stable_time_step().limit, total(&m));
+    let f = 1.0 + s.added_mass_fraction;
+    eprintln!(
+        "mass scaling, uniform: {} of {} elements scaled, added mass {:.4}, dt {:.4e} -> {:.4e} \
+         (ratio {:.5}, sqrt(factor) {:.5}, target {:.4e})",
+        s.scaled_elements,
+        m.mesh().num_elements(),
+        s.added_mass_fraction,
+        dt0,
+        dt1,
+        dt1 / dt0,
+        f.sqrt(),
+        target
+    );
+    assert_eq!(s.scaled_elements, m.mesh().num_elements());
+    assert!((m1 / m0 - f).abs() < 1e-12);
+    assert!((dt1 / dt0 / f.sqrt() - 1.0).abs() < 1e-3);
+    assert!(dt1 >= target * (1.0 - 1e-3));
+    // graded mesh: partial scaling
+    let mut g = Model::new(grid(1.0, 0.5, 24, 10, 0.1, 1.15, 5), rock(), spare_law()).unwrap();
+    let (dt0, m0) = (g.stable_time_step().limit, total(&g));
+    let target = 2.0 * dt0;
+    let s = g.apply_mass_scaling(target).unwrap();
+    let (dt1, m1) = (g.stable_time_step().limit, total(&g));
+    eprintln!(
+        "mass scaling, graded: {} of {} elements scaled, added mass {:.4}, dt {:.4e} -> {:.4e} \
+         (target {:.4e})",
+        s.scaled_elements,
+        g.mesh().num_elements(),
+        s.added_mass_fraction,
+        dt0,
+        dt1,
+        target
+    );
+    assert!(s.scaled_elements > 0 && s.scaled_elements < g.mesh().num_elements());
+    assert!((m1 / m0 - 1.0 - s.added_mass_fraction).abs() < 1e-12);
+    assert!(dt1 >= target * (1.0 - 1e-3));
+    // quasi-static pull of the scaled bar: x = 0 fixed (roller), x = 1 pulled at V after a ramp
+    // of 20 first-mode periods (T₁ = 4L/c_p for a bar fixed at one end, scaled by √(1+added))
+    let nx = 24;
+    for j in 0..=10 {
+        g.set_constraint(grid_node(nx, 0, j), Dof::X, Constraint::Fixed)
+            .unwrap();
+        g.set_constraint(grid_node(nx, nx, j), Dof::X, Constraint::Velocity(1e-3))
+            .unwrap();
+    }
+    g.set_constraint(grid_node(nx, 0, 0), Dof::Y, Constraint::Fixed)
+        .unwrap();
+    let t1 = 4.0 * 1.0 / rock().p_wave_speed() * (1.0 + s.added_mass_fraction).sqrt();
+    g.set_velocity_ramp(20.0 * t1).unwrap();
+    while g.time() < 30.0 * t1 {
+        g.step().unwrap();
+    }
+    let e = g.energies();
+    let ratio = e.kinetic / e.strain;
+    eprintln!("mass-scaled quasi-static pull: kinetic/strain = {ratio:.2e}");
+    assert!(e.strain > 0.0 && ratio < 0.05);
+}

@@ -152,3 +152,87 @@ fn facet_pressure_on_a_cut_is_self_equilibrated_and_sized_p_l() {
     let up: f64 = fe.iter().skip(1).step_by(2).filter(|&&x| x > 0.0).sum();
     assert!((up - 1e6 * 0.375).abs() < 1e-6, "{up}");
 }
+
+/// The fused tile kernel (the default internal-force update) and the two-pass reference kernel
+/// (element buffer + CSR gather) must give the same bits: both sum each node's element
+/// contributions in ascending element order. Checked on a distorted multi-tile mesh with an
+/// initial stress, after cutting facets (new nodes appended at the end), on a node-scrambled
+/// mesh (where the fused kernel must step aside), and with 1- and 2-thread pools.
+#[test]
+fn fused_internal_force_equals_two_pass_bit_for_bit() {
+    use rand::{Rng, SeedableRng};
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let check = |m: &mut Model<BilinearLaw>, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            m.update_internal_force();
+            let fused = bits(m.internal_force());
+            m.update_internal_force_two_pass();
+            let two = bits(m.internal_force());
+            assert_eq!(fused, two, "{threads} threads");
+            fused
+        })
+    };
+    let (nx, ny) = (300, 120);
+    let mesh = grid(3.0, 1.2, nx, ny, 0.2, 1.01, 9);
+    let nn = mesh.num_nodes();
+    let law = BilinearLaw::new(1e6, 1e6, 1.0, 0.1).unwrap();
+    let mut m = Model::new(mesh, steel(), law).unwrap();
+    m.set_initial_stress([-1e6, -2e6, 3e5]).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+    let u: Vec<f64> = (0..2 * nn)
+        .map(|_| 1e-6 * (2.0 * rng.random::<f64>() - 1.0))
+        .collect();
+    m.set_state(&u, &vec![0.0; 2 * nn]).unwrap();
+    assert!(nn > 2 * 16384, "the mesh must span several node tiles");
+    assert!(m.uses_fused_internal_force());
+    let r = m.internal_force_redundancy();
+    eprintln!("fused kernel on a banded mesh: redundancy {r:.3}");
+    assert!((1.0..1.5).contains(&r));
+    let a = check(&mut m, 1);
+    let b = check(&mut m, 2);
+    assert_eq!(a, b);
+    // a cut through the middle row appends nodes at the end
+    let row: Vec<u32> = (0..m.mesh().num_facets() as u32)
+        .filter(|&f| {
+            let [p, q] = m.mesh().facet_nodes(f);
+            let (p, q) = (p as usize, q as usize);
+            p / (nx + 1) == ny / 2
+                && q / (nx + 1) == ny / 2
+                && p % (nx + 1) > 10
+                && q % (nx + 1) > 10
+                && p % (nx + 1) < 290
+                && q % (nx + 1) < 290
+        })
+        .collect();
+    assert!(row.len() > 250);
+    m.cut_facets(&row).unwrap();
+    assert!(m.num_nodes() > nn);
+    let a = check(&mut m, 1);
+    let b = check(&mut m, 2);
+    assert_eq!(a, b);
+    // scrambled node numbering: tiles would recompute most elements, so the two-pass kernel runs
+    let mesh = grid(3.0, 1.2, nx, ny, 0.2, 1.01, 9);
+    let mut perm: Vec<usize> = (0..nn).collect();
+    for i in (1..nn).rev() {
+        perm.swap(i, rng.random_range(0..=i));
+    }
+    let mut coords = vec![[0.0; 2]; nn];
+    for (old, &new) in perm.iter().enumerate() {
+        coords[new] = mesh.coordinates()[old];
+    }
+    let tris: Vec<[usize; 3]> = mesh
+        .elements()
+        .iter()
+        .map(|t| t.map(|n| perm[n as usize]))
+        .collect();
+    let mut s = Model::new(Mesh::from_triangles(coords, tris).unwrap(), steel(), law).unwrap();
+    assert!(!s.uses_fused_internal_force());
+    s.set_state(&u, &vec![0.0; 2 * nn]).unwrap();
+    let a = check(&mut s, 1);
+    let b = check(&mut s, 2);
+    assert_eq!(a, b);
+}
