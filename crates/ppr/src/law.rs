@@ -1,8 +1,14 @@
 //! The validated law, its history state and its response.
 
-use crate::mode::{Mode, bisect};
+use crate::mode::{Mode, Pow, bisect};
 use crate::params::{PprError, PprParameters};
 use nalgebra::Matrix2;
+
+/// `a` if `c`, else `b` (the compiler chooses branch or select).
+#[inline(always)]
+pub(crate) fn sel(c: bool, a: f64, b: f64) -> f64 {
+    if c { a } else { b }
+}
 
 /// Default extrinsic contact penalty and secant cap, as multiples of σmax/δn (τmax/δt).
 /// 10 σ/δ follows wjin33/oofem-2.4 (`intmatpprexcz.C`).
@@ -89,6 +95,8 @@ pub struct PprLaw {
     kc: f64,
     contact_override: Option<f64>,
     cap_override: Option<(f64, f64)>,
+    /// Extrinsic with α = β = 2: [`PprLaw::evaluate`] takes the specialised quadratic path.
+    quad: bool,
 }
 
 impl PprLaw {
@@ -149,6 +157,7 @@ impl PprLaw {
             kc: 0.0,
             contact_override,
             cap_override,
+            quad: !n.intrinsic && n.pow == Pow::Two && t.pow == Pow::Two,
         };
         let (capn, capt) = cap_override.unwrap_or(if n.intrinsic {
             (f64::INFINITY, f64::INFINITY)
@@ -374,8 +383,23 @@ impl PprLaw {
 
     /// Pure: evaluates at separations (Δn, Δt) given the history; returns the updated
     /// history in the response (the caller decides to store it).
+    ///
+    /// Extrinsic laws with α = β = 2 (the seed's) take a specialised path: the mode
+    /// functions are polynomials ((1 − x)², −2(1 − x), 2), no `powf`/`ln`/`exp` is called,
+    /// the per-point decisions (loading/unloading, history growth, sign of Δt) are short
+    /// selects, and the result is bit-identical to the general path.
     #[inline]
     pub fn evaluate(&self, state: &PprState, delta_n: f64, delta_t: f64) -> PprResponse {
+        if self.quad {
+            self.evaluate_quad(state, delta_n, delta_t)
+        } else {
+            self.evaluate_general(state, delta_n, delta_t)
+        }
+    }
+
+    /// General path (any α, β, intrinsic or extrinsic).
+    #[inline(never)]
+    fn evaluate_general(&self, state: &PprState, delta_n: f64, delta_t: f64) -> PprResponse {
         let (n, t) = (&self.n, &self.t);
         let st = state;
         let dn = if delta_n.is_nan() { 0.0 } else { delta_n };
@@ -507,5 +531,244 @@ impl PprLaw {
             state: s,
             reversible_energy: e,
         }
+    }
+
+    /// Extrinsic α = β = 2: g = u², g′ = −2u, g″ = 2 (u = 1 − x). Same arithmetic, in the same
+    /// order, as [`PprLaw::evaluate_general`] (so bit-identical), with the data-dependent
+    /// decisions written as selects between two cheap candidates. Forcing them branch-free
+    /// (bit masks hidden from LLVM) removed the mispredictions a simulator counts but was
+    /// slower on the real CPU (GPR↔XMM traffic), so the compiler chooses. Rare events (first
+    /// failure of a mode, reversible energy without history) keep ordinary branches.
+    #[inline(always)]
+    fn evaluate_quad(&self, state: &PprState, delta_n: f64, delta_t: f64) -> PprResponse {
+        let (n, t) = (&self.n, &self.t);
+        let st = state;
+        let dn = if delta_n.is_nan() { 0.0 } else { delta_n };
+        let dt = if delta_t.is_nan() { 0.0 } else { delta_t };
+        let adt = dt.abs();
+        // ±1 with the sign of Δt; the stored sign at Δt = ±0.
+        let sgn = sel(adt > 0.0, 1.0f64.copysign(dt), st.shear_sign);
+        let dnp = dn.max(0.0);
+        let failed_n = st.failed_n | (dnp >= n.delta) | (adt >= t.conj);
+        let failed_t = st.failed_t | (adt >= t.delta) | (dnp >= n.conj);
+        let x = dnp * n.inv_delta;
+        let y = adt * t.inv_delta;
+        let (inn, int) = (x < 1.0, y < 1.0);
+        let (un, ut) = (1.0 - x, 1.0 - y);
+        let gn = if inn { un * un } else { 0.0 };
+        let gn1 = if inn { -2.0 * un } else { 0.0 };
+        let gn2 = if inn { 2.0 } else { 0.0 };
+        let gt = if int { ut * ut } else { 0.0 };
+        let gt1 = if int { -2.0 * ut } else { 0.0 };
+        let gt2 = if int { 2.0 } else { 0.0 };
+        let a = n.gamma_hat * gn + n.mac;
+        let a1 = n.gamma_hat * gn1 * n.inv_delta;
+        let a2 = n.gamma_hat * gn2 * n.inv_delta * n.inv_delta;
+        let b = t.gamma_hat * gt + t.mac;
+        let b1 = t.gamma_hat * gt1 * t.inv_delta;
+        let b2 = t.gamma_hat * gt2 * t.inv_delta * t.inv_delta;
+        let b_ratio = b * t.inv_at_zero;
+        let a_ratio = a * n.inv_at_zero;
+
+        // Normal traction: unloading line or envelope (select), then failure, then contact.
+        let unl_n = (st.dn_max > 0.0) & (dnp < st.dn_max);
+        let ln = st.an - st.kn * (st.dn_max - dnp);
+        let mut tn = sel(unl_n, ln * b_ratio, a1 * b);
+        let mut dnn = sel(unl_n, st.kn * b_ratio, a2 * b);
+        let mut dnt = sel(unl_n, ln * b1 * t.inv_at_zero * sgn, a1 * b1 * sgn);
+        if failed_n {
+            (tn, dnn, dnt) = (0.0, 0.0, 0.0);
+        }
+        if dn < 0.0 {
+            (tn, dnn, dnt) = ((self.kc * dn).max(-f64::MAX), self.kc, 0.0);
+        }
+        // Tangential traction (Δn clamped to ≥ 0).
+        let unl_t = (st.dt_max > 0.0) & (adt < st.dt_max);
+        let lt = st.at - st.kt * (st.dt_max - adt);
+        let mut tt = sel(unl_t, sgn * lt * a_ratio, a * b1 * sgn);
+        let mut dtt = sel(unl_t, st.kt * a_ratio, a * b2);
+        let mut dtn = sel(unl_t, sgn * lt * a1 * n.inv_at_zero, a1 * b1 * sgn);
+        if dn <= 0.0 {
+            dtn = 0.0;
+        }
+        if failed_t {
+            (tt, dtt, dtn) = (0.0, 0.0, 0.0);
+        }
+
+        // History update and dissipation (candidate lines always computed, then selected).
+        let mut s = *st;
+        let bw = b_ratio.clamp(0.0, 1.0);
+        let aw = a_ratio.clamp(0.0, 1.0);
+        let grow_n = !failed_n & (dnp > st.dn_max) & (dnp > n.gate);
+        {
+            let (an, kn, t0) = n.line_from_select(-n.phi * gn1 * n.inv_delta, dnp);
+            let q = sel(gn <= 0.5, 1.0 - gn, x * (2.0 - x));
+            let d1 = (n.phi * q - 0.5 * (an + t0) * dnp).max(st.d1n);
+            s.dissipated = sel(grow_n, s.dissipated + bw * (d1 - st.d1n), s.dissipated);
+            s.dn_max = sel(grow_n, dnp, st.dn_max);
+            s.an = sel(grow_n, an, st.an);
+            s.kn = sel(grow_n, kn, st.kn);
+            s.d1n = sel(grow_n, d1, st.d1n);
+        }
+        if failed_n && !st.failed_n {
+            s.dissipated += bw * (n.phi - st.d1n).max(0.0);
+            s.failed_n = true;
+            s.d1n = n.phi;
+        }
+        let grow_t = !failed_t & (adt > st.dt_max) & (adt > t.gate);
+        {
+            let (at, kt, t0) = t.line_from_select(-t.phi * gt1 * t.inv_delta, adt);
+            let q = sel(gt <= 0.5, 1.0 - gt, y * (2.0 - y));
+            let d1 = (t.phi * q - 0.5 * (at + t0) * adt).max(st.d1t);
+            s.dissipated = sel(grow_t, s.dissipated + aw * (d1 - st.d1t), s.dissipated);
+            s.dt_max = sel(grow_t, adt, st.dt_max);
+            s.at = sel(grow_t, at, st.at);
+            s.kt = sel(grow_t, kt, st.kt);
+            s.d1t = sel(grow_t, d1, st.d1t);
+        }
+        if failed_t && !st.failed_t {
+            s.dissipated += aw * (t.phi - st.d1t).max(0.0);
+            s.failed_t = true;
+            s.d1t = t.phi;
+        }
+
+        // Reversible energy at the updated history (as in the general path).
+        let mut e = if dn < 0.0 {
+            (0.5 * self.kc * dn * dn).min(f64::MAX)
+        } else {
+            0.0
+        };
+        if !s.failed_n && !s.failed_t && s.dn_max == 0.0 && s.dt_max == 0.0 {
+            // Without history (gate 0: only at Δn ≤ 0, Δt = 0, where this adds nothing).
+            if dnp > 0.0 || adt > 0.0 {
+                e += self.potential(dnp, adt);
+            }
+        } else {
+            let en = if s.dn_max > 0.0 {
+                let t0 = s.an - s.kn * s.dn_max;
+                t0 * dnp + 0.5 * s.kn * dnp * dnp
+            } else {
+                n.phi * if x >= 1.0 { 1.0 } else { x * (2.0 - x) }
+            };
+            if !s.failed_n && dnp > 0.0 {
+                e += bw * en;
+            }
+            let et = if s.dt_max > 0.0 {
+                let t0 = s.at - s.kt * s.dt_max;
+                t0 * adt + 0.5 * s.kt * adt * adt
+            } else {
+                t.phi * if y >= 1.0 { 1.0 } else { y * (2.0 - y) }
+            };
+            if !s.failed_t && adt > 0.0 {
+                e += aw * et;
+            }
+        }
+
+        PprResponse {
+            traction_n: tn,
+            traction_t: tt,
+            tangent: Matrix2::new(dnn, dnt, dtn, dtt),
+            state: s,
+            reversible_energy: e,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bits(r: &PprResponse) -> Vec<u64> {
+        let s = &r.state;
+        let mut v: Vec<u64> = [r.traction_n, r.traction_t, r.reversible_energy]
+            .iter()
+            .chain(r.tangent.iter())
+            .chain(&[
+                s.dn_max,
+                s.an,
+                s.kn,
+                s.d1n,
+                s.dt_max,
+                s.at,
+                s.kt,
+                s.d1t,
+                s.dissipated,
+                s.shear_sign,
+            ])
+            .map(|v| v.to_bits())
+            .collect();
+        v.extend([s.failed_n as u64, s.failed_t as u64]);
+        v
+    }
+
+    /// The specialised α = β = 2 path reproduces the general path bit for bit, over
+    /// loading, unloading, reloading, contact, sign changes, cut-offs (also the conjugate
+    /// widths for φn ≠ φt), insertion states, default, infinite and tiny secant caps.
+    #[test]
+    fn quadratic_path_is_bit_identical_to_general_path() {
+        let mut laws = Vec::new();
+        for (pn, pt) in [(20.0, 20.0), (100.0, 1.0), (1.0, 100.0), (1.0, 20.0)] {
+            let l = PprLaw::new(PprParameters::extrinsic(pn, pt, 1e6, 3e6, 2.0, 2.0)).unwrap();
+            laws.push(
+                l.clone()
+                    .with_secant_cap(f64::INFINITY, f64::INFINITY)
+                    .unwrap(),
+            );
+            laws.push(l.clone().with_secant_cap(1e3, 1e3).unwrap());
+            laws.push(l);
+        }
+        let mut count = 0usize;
+        for law in &laws {
+            assert!(law.quad);
+            let mut general = law.clone();
+            general.quad = false;
+            let (d, e) = (law.delta_n(), law.delta_t());
+            let fr = [
+                -1.0,
+                -1e-3,
+                -0.0,
+                0.0,
+                1e-12,
+                1e-3,
+                0.05,
+                0.2,
+                0.29,
+                0.3,
+                0.5,
+                0.7,
+                0.99,
+                1.0,
+                1.5,
+                f64::NAN,
+            ];
+            let mut states = vec![
+                law.initial_state(),
+                law.state_at_insertion(0.5e6, -0.2e6),
+                law.state_at_insertion(0.1e6, 0.3e6),
+            ];
+            // Histories from a few loading steps of both laws (they must agree too).
+            for &(hx, hy) in &[(0.1, 0.0), (0.0, -0.2), (0.3, 0.1), (0.6, 0.5), (1.2, 0.0)] {
+                let s0 = states[0];
+                let r = law.evaluate(&s0, hx * d, hy * e);
+                assert_eq!(bits(&r), bits(&general.evaluate(&s0, hx * d, hy * e)));
+                states.push(r.state);
+            }
+            for st in &states {
+                for &fx in &fr {
+                    for &fy in &fr {
+                        for (dn, dt) in [
+                            (fx * d, fy * e),
+                            (fx * d, fy * law.conjugate_delta_t()),
+                            (fx * law.conjugate_delta_n(), fy * e),
+                        ] {
+                            let (q, g) = (law.evaluate(st, dn, dt), general.evaluate(st, dn, dt));
+                            assert_eq!(bits(&q), bits(&g), "dn = {dn:e}, dt = {dt:e}, {st:?}");
+                            count += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(count > 10_000);
     }
 }

@@ -213,6 +213,18 @@ impl Mode {
         }
     }
 
+    /// [`Mode::line_from`] with the same results, written as selects (both sides computed).
+    #[inline(always)]
+    pub(crate) fn line_from_select(&self, a: f64, m: f64) -> (f64, f64, f64) {
+        let secant = a / m;
+        let capped = secant > self.cap;
+        (
+            a,
+            crate::law::sel(capped, self.cap, secant),
+            crate::law::sel(capped, a - self.cap * m, 0.0),
+        )
+    }
+
     /// Pure-mode dissipation function: energy under the loading envelope from 0 to m minus
     /// the energy recoverable along the unloading line (trapezoid (t0 + a) m / 2).
     pub(crate) fn d1(&self, m: f64, a: f64, t0: f64) -> f64 {
