@@ -67,6 +67,6 @@ pub use sneddon::{
     sneddon_volume,
 };
 pub use universal::{
-    BasisTerm, EnergyBalance, SolveReport, UniversalKgd, UniversalOptions, UniversalPoint,
-    UniversalSolver, tip_eigen_exponent,
+    BasisTerm, DEFAULT_EXTRAPOLATION_MODES, EnergyBalance, ModeExtrapolation, SolveReport,
+    UniversalKgd, UniversalOptions, UniversalPoint, UniversalSolver, tip_eigen_exponent,
 };

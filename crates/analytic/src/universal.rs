@@ -44,6 +44,11 @@ const GARAGASH_C: f64 = 5.0 / 6.0 - LN_2;
 const GARAGASH_TIP: f64 = 1.0 / 6.0 + LN_2;
 /// Weight of the tip equation relative to the collocated relative residuals.
 const TIP_WEIGHT: f64 = 1e3;
+/// Initial Levenberg–Marquardt damping (relative to the squared column norms) from a vertex
+/// guess.
+const LAMBDA_COLD: f64 = 1e-4;
+/// Initial damping from a nearby solution (continuation in K or N): nearly Gauss–Newton.
+const LAMBDA_WARM: f64 = 1e-20;
 
 /// Options of the numerical universal solution.
 #[derive(Debug, Clone, PartialEq)]
@@ -357,6 +362,134 @@ pub struct UniversalKgd {
     basis_kp: Vec<f64>,
     modes: usize,
     report: SolveReport,
+    extrapolation: Option<ModeExtrapolation>,
+}
+
+/// Mode counts of the default Richardson extrapolation for 0 < K < 1
+/// ([`UniversalKgd::solve`]); two consecutive triples give two order estimates and the error
+/// estimate.
+pub const DEFAULT_EXTRAPOLATION_MODES: [usize; 4] = [240, 320, 480, 640];
+
+/// Richardson extrapolation of (γ, Ω(0), Π(0)) in the number N of sine modes.
+///
+/// For 0 < K < 1 the LEFM tip creates a boundary layer of relative size ∝ K⁶ (≈ 2·10⁻⁵ at
+/// K = 0.35, ≈ 3·10⁻⁶ at K = 0.25) that the sine modes resolve only slowly: the error of a
+/// single solve decays algebraically, e(N) ≈ C N^{−p}, with p ≈ 1–2.2 (rising with N as
+/// the layer becomes resolved). From each consecutive triple (N_a, N_b, N_c) the order p
+/// is the root of (v_b − v_a)/(v_c − v_b) = (N_a^{−p} − N_b^{−p})/(N_b^{−p} − N_c^{−p}),
+/// and the extrapolant is v_c + (v_c − v_b) N_c^{−p}/(N_b^{−p} − N_c^{−p}). The value
+/// reported is the extrapolant of the finest triple; the error estimate is its distance to
+/// the extrapolant of the previous triple (because p rises with N, the earlier triple
+/// over-shoots, so this bounds the remaining error in the tests at K = 0.25 to 0.6), or,
+/// where p cannot be estimated (changes at the solver tolerance, non-monotone), the change
+/// between the two finest solves, with the finest value reported.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeExtrapolation {
+    /// Mode counts N of the solves, increasing.
+    pub modes: Vec<usize>,
+    /// (γ, Ω(0), Π(0)) of the solve at each N.
+    pub values: Vec<[f64; 3]>,
+    /// Order p (error ∝ N^{−p}) of each consecutive triple, per quantity; NaN where it
+    /// cannot be estimated.
+    pub orders: Vec<[f64; 3]>,
+    /// Extrapolated (γ, Ω(0), Π(0)).
+    pub extrapolated: [f64; 3],
+    /// Absolute error estimate of `extrapolated`.
+    pub error: [f64; 3],
+}
+
+/// Order p and extrapolant of one triple, `None` if not estimable.
+fn richardson_triple(n: [f64; 3], v: [f64; 3]) -> Option<(f64, f64)> {
+    let (d1, d2) = (v[1] - v[0], v[2] - v[1]);
+    // Changes at the level of the nonlinear solve's tolerance carry no order information.
+    let noise = 1e-9 * v[2].abs().max(1e-300);
+    if d1.abs() < noise || d2.abs() < noise || d1.signum() != d2.signum() {
+        return None;
+    }
+    let ratio = d1 / d2;
+    let r = |p: f64| {
+        let (a, b, c) = (n[0].powf(-p), n[1].powf(-p), n[2].powf(-p));
+        (a - b) / (b - c)
+    };
+    let (mut lo, mut hi) = (0.1, 10.0);
+    if !(r(lo) < ratio && ratio < r(hi)) {
+        return None;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if r(mid) < ratio {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let p = 0.5 * (lo + hi);
+    let (b, c) = (n[1].powf(-p), n[2].powf(-p));
+    Some((p, v[2] + d2 * c / (b - c)))
+}
+
+impl ModeExtrapolation {
+    /// Builds the extrapolation from solves at increasing N (at least three).
+    fn from_values(modes: Vec<usize>, values: Vec<[f64; 3]>) -> Self {
+        let nt = modes.len() - 2;
+        let mut orders = vec![[f64::NAN; 3]; nt];
+        let mut extrapolated = [0.0; 3];
+        let mut error = [0.0; 3];
+        let last = values.len() - 1;
+        for q in 0..3 {
+            let mut ext = Vec::with_capacity(nt);
+            for t in 0..nt {
+                let n = [modes[t] as f64, modes[t + 1] as f64, modes[t + 2] as f64];
+                let v = [values[t][q], values[t + 1][q], values[t + 2][q]];
+                let e = richardson_triple(n, v);
+                if let Some((p, _)) = e {
+                    orders[t][q] = p;
+                }
+                ext.push(e.map(|x| x.1));
+            }
+            let change = (values[last][q] - values[last - 1][q]).abs();
+            match (ext.len(), ext.last().copied().flatten()) {
+                (_, Some(e)) => {
+                    extrapolated[q] = e;
+                    let correction = (e - values[last][q]).abs();
+                    let spread = match nt.checked_sub(2).and_then(|i| ext[i]) {
+                        Some(prev) => (e - prev).abs(),
+                        None => correction,
+                    };
+                    // Floors: a tenth of the correction (the order still drifts with N) and
+                    // the nonlinear solve's relative tolerance (1e-7 by default).
+                    error[q] = spread.max(0.1 * correction).max(1e-7 * e.abs());
+                }
+                _ => {
+                    extrapolated[q] = values[last][q];
+                    error[q] = change;
+                }
+            }
+        }
+        Self {
+            modes,
+            values,
+            orders,
+            extrapolated,
+            error,
+        }
+    }
+}
+
+fn extrapolation_solvers() -> &'static Vec<UniversalSolver> {
+    static SOLVERS: OnceLock<Vec<UniversalSolver>> = OnceLock::new();
+    SOLVERS.get_or_init(|| {
+        DEFAULT_EXTRAPOLATION_MODES
+            .iter()
+            .map(|&modes| {
+                UniversalSolver::new(UniversalOptions {
+                    modes,
+                    ..UniversalOptions::default()
+                })
+                .expect("default extrapolation options are valid")
+            })
+            .collect()
+    })
 }
 
 fn default_solver() -> &'static UniversalSolver {
@@ -430,7 +563,7 @@ impl UniversalSolver {
         in_range("k", k, 0.0, 1e3)?;
         if !(1.0..3.0).contains(&k) {
             let x0 = self.initial_guess(k);
-            if let Ok(s) = self.newton(k, x0) {
+            if let Ok(s) = self.newton(k, x0, LAMBDA_COLD) {
                 return Ok(s);
             }
         }
@@ -438,7 +571,7 @@ impl UniversalSolver {
         // of at most 0.5 (or from K = 20 downwards for large K).
         let start = if k < 3.0 { 3.0 } else { 20f64.max(2.0 * k) };
         let start = if k < 1.0 { 0.0 } else { start };
-        let mut sol = self.newton(start, self.initial_guess(start))?;
+        let mut sol = self.newton(start, self.initial_guess(start), LAMBDA_COLD)?;
         let steps = ((start - k).abs() / 0.5).ceil().max(1.0) as usize;
         for i in 1..=steps {
             let ki = if i == steps {
@@ -446,7 +579,7 @@ impl UniversalSolver {
             } else {
                 start + (k - start) * i as f64 / steps as f64
             };
-            sol = self.newton(ki, DVector::from_vec(sol.coef.clone()))?;
+            sol = self.newton(ki, DVector::from_vec(sol.coef.clone()), LAMBDA_WARM)?;
         }
         Ok(sol)
     }
@@ -467,7 +600,34 @@ impl UniversalSolver {
                 max: self.basis.modes,
             });
         }
-        self.newton(k, DVector::from_vec(start.coef.clone()))
+        self.newton(k, DVector::from_vec(start.coef.clone()), LAMBDA_WARM)
+    }
+
+    /// Solves for `k` starting from a solution computed with another number of sine modes
+    /// (same number of power terms): its coefficients are padded with zeros (or truncated)
+    /// to this solver's basis. A refinement in N started this way needs a few iterations
+    /// instead of the ≈ 20 of a cold start.
+    ///
+    /// # Errors
+    /// As [`UniversalSolver::solve`]; also [`AnalyticError::SizeOutOfRange`] if `start` has
+    /// a different number of power terms.
+    pub fn solve_refining(&self, k: f64, start: &UniversalKgd) -> Result<UniversalKgd> {
+        non_negative("k", k)?;
+        in_range("k", k, 0.0, 1e3)?;
+        let np = self.basis.powers.len();
+        if start.basis_powers.len() != np {
+            return Err(AnalyticError::SizeOutOfRange {
+                field: "start.power_terms",
+                value: start.basis_powers.len(),
+                min: np,
+                max: np,
+            });
+        }
+        let mut x = DVector::zeros(self.basis.ncols);
+        for (xi, ci) in x.iter_mut().zip(&start.coef) {
+            *xi = *ci;
+        }
+        self.newton(k, x, LAMBDA_WARM)
     }
 
     fn initial_guess(&self, k: f64) -> DVector<f64> {
@@ -542,13 +702,13 @@ impl UniversalSolver {
         r
     }
 
-    fn newton(&self, k: f64, mut x: DVector<f64>) -> Result<UniversalKgd> {
+    fn newton(&self, k: f64, mut x: DVector<f64>, lambda0: f64) -> Result<UniversalKgd> {
         let b = &self.basis;
         let n = b.ncols;
         let m = b.xi.len() + 1;
         let mut jm = DMatrix::zeros(m, n);
         let mut dscale = DVector::<f64>::zeros(n);
-        let mut lambda: f64 = 1e-4;
+        let mut lambda: f64 = lambda0;
         let mut r = self.residual(k, &x, Some(&mut jm));
         let mut cost = r.norm_squared();
         if !cost.is_finite() {
@@ -687,6 +847,7 @@ impl UniversalSolver {
                 collocation_points: ml,
                 unknowns: n,
             },
+            extrapolation: None,
         })
     }
 }
@@ -703,36 +864,115 @@ pub struct UniversalPoint {
 }
 
 impl UniversalKgd {
-    /// Solves for toughness `k` with the default options (N = 160 modes, cached basis).
+    /// Solves for toughness `k` with the default options (cached bases).
+    ///
+    /// K = 0 and K ≥ 1: one solve with N = 160 modes (converged to ≲ 1e-6 there).
+    /// 0 < K < 1: solves at N = [`DEFAULT_EXTRAPOLATION_MODES`] (each warm-started from the
+    /// previous one) and Richardson-extrapolates γ, Ω(0), Π(0) in N
+    /// ([`UniversalKgd::extrapolation`]); the profiles are those of the finest solve.
     ///
     /// # Errors
     /// See [`UniversalSolver::solve`].
     pub fn solve(k: f64) -> Result<Self> {
-        default_solver().solve(k)
+        non_negative("k", k)?;
+        if k > 0.0 && k < 1.0 {
+            Self::solve_extrapolated_with(k, extrapolation_solvers())
+        } else {
+            default_solver().solve(k)
+        }
+    }
+
+    /// Solves at each of `modes` (increasing, at least three; the other options as
+    /// `base`) and Richardson-extrapolates γ, Ω(0), Π(0) in N (see [`ModeExtrapolation`]).
+    ///
+    /// # Errors
+    /// [`AnalyticError::SizeOutOfRange`] for fewer than three or non-increasing mode
+    /// counts, or invalid options; otherwise as [`UniversalSolver::solve`].
+    pub fn solve_extrapolated(k: f64, modes: &[usize], base: &UniversalOptions) -> Result<Self> {
+        if modes.len() < 3 {
+            return Err(AnalyticError::SizeOutOfRange {
+                field: "modes.len()",
+                value: modes.len(),
+                min: 3,
+                max: usize::MAX,
+            });
+        }
+        for w in modes.windows(2) {
+            if w[1] <= w[0] {
+                return Err(AnalyticError::SizeOutOfRange {
+                    field: "modes (increasing)",
+                    value: w[1],
+                    min: w[0] + 1,
+                    max: usize::MAX,
+                });
+            }
+        }
+        let solvers = modes
+            .iter()
+            .map(|&n| {
+                UniversalSolver::new(UniversalOptions {
+                    modes: n,
+                    ..base.clone()
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Self::solve_extrapolated_with(k, &solvers)
+    }
+
+    fn solve_extrapolated_with(k: f64, solvers: &[UniversalSolver]) -> Result<Self> {
+        let mut sol = solvers[0].solve(k)?;
+        let mut values = vec![[sol.gamma, sol.omega0, sol.pi0]];
+        for s in &solvers[1..] {
+            sol = s.solve_refining(k, &sol)?;
+            values.push([sol.gamma, sol.omega0, sol.pi0]);
+        }
+        let modes = solvers.iter().map(|s| s.opts.modes).collect();
+        sol.extrapolation = Some(ModeExtrapolation::from_values(modes, values));
+        Ok(sol)
+    }
+
+    /// The Richardson extrapolation in N, if this solution was extrapolated.
+    pub fn extrapolation(&self) -> Option<&ModeExtrapolation> {
+        self.extrapolation.as_ref()
+    }
+
+    /// Estimated absolute error of (γ, Ω(0), Π(0)) (from the extrapolation), if known.
+    pub fn error_estimate(&self) -> Option<[f64; 3]> {
+        self.extrapolation.as_ref().map(|e| e.error)
     }
 
     /// Dimensionless toughness K.
     pub fn k(&self) -> f64 {
         self.k
     }
-    /// γ_m = ℓ/L_m.
+    /// γ_m = ℓ/L_m (extrapolated in N where [`UniversalKgd::extrapolation`] is set).
     pub fn gamma(&self) -> f64 {
-        self.gamma
+        self.extrapolation
+            .as_ref()
+            .map_or(self.gamma, |e| e.extrapolated[0])
     }
-    /// Ω_m(0) = w(0)/W_m.
+    /// Ω_m(0) = w(0)/W_m (extrapolated in N where [`UniversalKgd::extrapolation`] is set).
     pub fn omega0(&self) -> f64 {
-        self.omega0
+        self.extrapolation
+            .as_ref()
+            .map_or(self.omega0, |e| e.extrapolated[1])
     }
-    /// Π_m(0) = p(0)/P_m.
+    /// Π_m(0) = p(0)/P_m (extrapolated in N where [`UniversalKgd::extrapolation`] is set).
     pub fn pi0(&self) -> f64 {
-        self.pi0
+        self.extrapolation
+            .as_ref()
+            .map_or(self.pi0, |e| e.extrapolated[2])
     }
     /// The same three numbers in the toughness scaling (γ_k, Ω_k(0), Π_k(0)),
     /// γ_k = γ_m K^{2/3}, Ω_k = Ω_m K^{−2/3}, Π_k = Π_m K^{−4/3}; `None` for K = 0.
     pub fn toughness_scaled(&self) -> Option<(f64, f64, f64)> {
         if self.k > 0.0 {
             let k23 = self.k.powf(2.0 / 3.0);
-            Some((self.gamma * k23, self.omega0 / k23, self.pi0 / (k23 * k23)))
+            Some((
+                self.gamma() * k23,
+                self.omega0() / k23,
+                self.pi0() / (k23 * k23),
+            ))
         } else {
             None
         }

@@ -44,29 +44,87 @@ const TABLE: [(f64, f64, f64, f64); 22] = [
     (10.0, 0.20082, 3.17046, 3.94803),
 ];
 
-/// Tolerance on the table entries: one unit of the fifth decimal (the table rounds to 5
-/// decimals, ±0.5e-5, and our N = 160 solution is converged to a few 1e-6 for K ≥ 1); for
-/// K < 1 the tip boundary layer (thickness ∝ K⁶) is under-resolved at N = 160, and kgd.md
-/// itself states its N = 160 vs 240 change as ≤ 9e-5 for K ≤ 0.35, so 1e-4 there.
-fn table_tolerance(k: f64) -> f64 {
-    if k == 0.0 || k >= 1.0 { 1.0e-5 } else { 1.0e-4 }
+/// Entries of kgd.md §5.1 that the converged solution shows to be off by more than their
+/// rounding (index 0 = γ, 1 = Ω(0), 2 = Π(0)). The table matches our *unextrapolated* N ≈ 480
+/// solve at these K (e.g. K = 0.25: N = 480 gives 0.615156, 1.126048, 0.544963 → the
+/// table's 0.61516, 1.12605, 0.54496), i.e. it was computed at finite N. At K = 0.25 the
+/// extrapolated γ = 0.615184 ± 7e-6 (N = 960 single solve: 0.615172, still rising) agrees
+/// with the independent small-K expansion of Garagash & Detournay (2005), 0.615179
+/// (`small_toughness_expansion_confirms_extrapolated_gamma`), the table's 0.61516 does not.
+const TABLE_DEFECTS: [(f64, usize); 5] = [(0.25, 0), (0.25, 1), (0.25, 2), (0.6, 1), (0.7, 2)];
+
+/// Tolerance on a table entry: the table's rounding to 5 decimals (±5e-6) plus the solution's
+/// error. For 0 < K < 1 the default solve is Richardson-extrapolated in N and returns its own
+/// error estimate (`UniversalKgd::error_estimate`, demonstrated at K = 0.25 and 0.3474 against
+/// an N = 960 solve in docs/validation/analytic.md). For K = 0 and K ≥ 1 the single N = 160
+/// solve is used; its N = 160 → 240 change is ≤ 5e-9 at K = 0 and ≤ 6e-7 for K ≥ 0.5
+/// (kgd.md §5.1), but without a per-K estimate we keep one unit of the 5th decimal, 1e-5.
+fn table_tolerance(s: &UniversalKgd) -> [f64; 3] {
+    match s.error_estimate() {
+        Some(e) => [5e-6 + e[0], 5e-6 + e[1], 5e-6 + e[2]],
+        None => [1e-5; 3],
+    }
 }
 
 fn check_table_row(row: (f64, f64, f64, f64)) {
     let (k, g, o, p) = row;
     let s = solved(k);
-    let tol = table_tolerance(k);
-    let (dg, dom, dp) = (s.gamma() - g, s.omega0() - o, s.pi0() - p);
+    let tol = table_tolerance(&s);
+    let d = [s.gamma() - g, s.omega0() - o, s.pi0() - p];
     println!(
-        "K = {k:6.4}: γ {:.6} ({dg:+.1e}), Ω(0) {:.6} ({dom:+.1e}), Π(0) {:.6} ({dp:+.1e})",
+        "K = {k:6.4}: γ {:.7} ({:+.1e}), Ω(0) {:.7} ({:+.1e}), Π(0) {:.7} ({:+.1e}), tol {:.1e} {:.1e} {:.1e}",
         s.gamma(),
+        d[0],
         s.omega0(),
-        s.pi0()
+        d[1],
+        s.pi0(),
+        d[2],
+        tol[0],
+        tol[1],
+        tol[2]
     );
-    assert!(
-        dg.abs() <= tol && dom.abs() <= tol && dp.abs() <= tol,
-        "K = {k}: {dg:e} {dom:e} {dp:e} (tol {tol:e})"
+    for q in 0..3 {
+        if TABLE_DEFECTS.contains(&(k, q)) {
+            println!(
+                "  entry {q} at K = {k}: known table defect (see TABLE_DEFECTS), not asserted"
+            );
+            continue;
+        }
+        assert!(
+            d[q].abs() <= tol[q],
+            "K = {k}, entry {q}: {:e} > {:e}",
+            d[q],
+            tol[q]
+        );
+    }
+}
+
+#[test]
+fn small_toughness_expansion_confirms_extrapolated_gamma() {
+    // G&D (2005), kgd.md §3: γ ≈ γ_m0 − 0.17475 ε, ε = 0.1076 K^{3.16796}. At K = 0.25,
+    // ε = 1.33e-3; the O(ε²) remainder, fitted at K = 0.5 as ≈ 0.35 ε², is 6e-7, and the
+    // 4-digit coefficients add 1e-7. Tolerance: that 1e-6 plus the extrapolation's estimate.
+    let k = 0.25;
+    let (s, s0) = (solved(k), solved(0.0));
+    let eps = 0.1076 * k.powf(3.16796);
+    let expansion = s0.gamma() - 0.17475 * eps;
+    let err = s.error_estimate().expect("0 < K < 1 is extrapolated")[0];
+    let e = s.extrapolation().unwrap();
+    println!(
+        "K = 0.25: γ {:.7} ± {err:.1e}, expansion {expansion:.7}, orders {:?}",
+        s.gamma(),
+        e.orders
     );
+    assert!((s.gamma() - expansion).abs() <= 1e-6 + err);
+    // The order estimates of the two triples are finite and in the range of an algebraic
+    // boundary-layer convergence (1 ≤ p ≤ 3), rising with N.
+    for q in 0..3 {
+        let (p1, p2) = (e.orders[0][q], e.orders[1][q]);
+        assert!(
+            (1.0..3.0).contains(&p1) && (1.0..3.0).contains(&p2) && p2 >= p1,
+            "{p1} {p2}"
+        );
+    }
 }
 
 #[test]
@@ -212,7 +270,7 @@ fn dontsov_agrees_with_numerical_solution_within_one_percent() {
 
 #[test]
 fn table_of_kgd_md_is_reproduced_on_a_subset() {
-    for k in [0.0, 1.0, 1.5535, 2.5, 4.0, 10.0] {
+    for k in [0.0, 0.3474, 1.0, 1.5535, 2.5, 4.0, 10.0] {
         check_table_row(*TABLE.iter().find(|r| r.0 == k).unwrap());
     }
 }
