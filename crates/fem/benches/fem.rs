@@ -38,8 +38,7 @@ fn best_and_median(mut t: Vec<f64>) -> (f64, f64) {
     (t[0], t[t.len() / 2])
 }
 
-fn bench(c: &mut Criterion) {
-    let n_side = 708.0; // 708² × 2 ≈ 1.0 M triangles
+fn model(n_side: f64) -> Model<BilinearLaw> {
     let mesh = StructuredRectangle {
         width: 1.0,
         height: 1.0,
@@ -56,6 +55,44 @@ fn bench(c: &mut Criterion) {
     let n = 2 * model.num_nodes();
     let u: Vec<f64> = (0..n).map(|i| 1e-6 * ((i as f64) * 0.37).sin()).collect();
     model.set_state(&u, &vec![0.0; n]).unwrap();
+    model
+}
+
+/// Compute cost in cache: best-of-N ns/element on a 20 000-element mesh, 1 thread.
+fn in_cache() {
+    let mut model = model(100.0);
+    let ne = model.mesh().num_elements() as f64;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (reps, rounds) = (4, 300);
+    let (mut fused, mut two) = (f64::INFINITY, f64::INFINITY);
+    pool.install(|| {
+        for _ in 0..rounds {
+            let s = Instant::now();
+            for _ in 0..reps {
+                model.update_internal_force();
+            }
+            fused = fused.min(s.elapsed().as_secs_f64() / reps as f64);
+            let s = Instant::now();
+            for _ in 0..reps {
+                model.update_internal_force_two_pass();
+            }
+            two = two.min(s.elapsed().as_secs_f64() / reps as f64);
+        }
+    });
+    eprintln!(
+        "in cache ({ne} elements, 1 thread, best of {rounds}×{reps}): fused {:.2} ns/element, \
+         two-pass {:.2} ns/element",
+        1e9 * fused / ne,
+        1e9 * two / ne
+    );
+}
+
+fn bench(c: &mut Criterion) {
+    in_cache();
+    let mut model = model(708.0); // 708² × 2 ≈ 1.0 M triangles
     let ne = model.mesh().num_elements() as f64;
     let fused_bytes = model.internal_force_bytes();
     let two_bytes = model.internal_force_bytes_two_pass();

@@ -65,6 +65,7 @@
 pub mod cohesive;
 pub mod element;
 mod error;
+mod kernel;
 mod material;
 pub mod strength;
 pub mod timestep;

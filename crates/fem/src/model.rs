@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use crate::cohesive::{self, CohesiveLaw};
 use crate::element;
 use crate::error::{FemError, finite, non_negative, positive};
+use crate::kernel::{Geometry, Simd, TileKernel};
 use crate::material::ElasticMaterial;
 use crate::strength::StrengthField;
 use crate::timestep::{LambdaEstimate, lanczos_max};
@@ -193,8 +194,7 @@ pub struct Model<L: CohesiveLaw> {
     cons: Vec<Constraint>,
     // elements
     conn: Vec<[u32; 3]>,
-    grad: Vec<[f64; 6]>,
-    at: Vec<f64>,
+    geo: Geometry,
     rho_factor: Vec<f64>,
     s0: Option<Vec<[f64; 3]>>,
     felem: Vec<[f64; 6]>,
@@ -256,8 +256,7 @@ impl<L: CohesiveLaw> Model<L> {
             mass: vec![],
             cons: vec![],
             conn: vec![],
-            grad: vec![],
-            at: vec![],
+            geo: Geometry::default(),
             rho_factor: vec![],
             s0: None,
             felem: vec![],
@@ -311,8 +310,7 @@ impl<L: CohesiveLaw> Model<L> {
         let coords = self.mesh.coordinates();
         let elems = self.mesh.elements();
         let ne = elems.len();
-        self.grad = Vec::with_capacity(ne);
-        self.at = Vec::with_capacity(ne);
+        let mut geo = Geometry::with_capacity(ne);
         let t = self.material.thickness();
         for (e, tri) in elems.iter().enumerate() {
             let p = [
@@ -334,9 +332,9 @@ impl<L: CohesiveLaw> Model<L> {
                     min_area,
                 });
             }
-            self.grad.push(g);
-            self.at.push(area * t);
+            geo.push(g, area * t);
         }
+        self.geo = geo;
         // the two-pass buffer and the stress buffer are sized on first use
         self.felem = vec![];
         self.stress = vec![];
@@ -379,7 +377,7 @@ impl<L: CohesiveLaw> Model<L> {
         let rho = self.material.density();
         let mut mass = vec![0.0; nn];
         for (e, tri) in self.conn.iter().enumerate() {
-            let me = rho * self.rho_factor[e] * self.at[e] / 3.0;
+            let me = rho * self.rho_factor[e] * self.geo.at(e) / 3.0;
             for &n in tri {
                 mass[n as usize] += me;
             }
@@ -399,7 +397,7 @@ impl<L: CohesiveLaw> Model<L> {
         self.f0 = vec![0.0; 2 * nn];
         if let Some(s0) = &self.s0 {
             for (e, tri) in self.conn.iter().enumerate() {
-                let f = element::force(&self.grad[e], s0[e], self.at[e]);
+                let f = element::force(&self.geo.grad(e), s0[e], self.geo.at(e));
                 for (k, &n) in tri.iter().enumerate() {
                     self.f0[2 * n as usize] += f[2 * k];
                     self.f0[2 * n as usize + 1] += f[2 * k + 1];
@@ -565,7 +563,7 @@ impl<L: CohesiveLaw> Model<L> {
                 }
                 element::stress(
                     self.d,
-                    element::strain(&self.grad[e], &ue),
+                    element::strain(&self.geo.grad(e), &ue),
                     s0.map_or([0.0; 3], |s| s[e]),
                 )
             })
@@ -1070,26 +1068,19 @@ impl<L: CohesiveLaw> Model<L> {
             d: self.d,
             u: self.u.as_chunks::<2>().0,
             conn: &self.conn,
-            grad: &self.grad,
-            at: &self.at,
+            geo: &self.geo,
+            s0: self.s0.as_deref(),
         };
         let tile_ptr = &self.tile_ptr;
         let runs = &self.tile_runs;
-        let s0 = self.s0.as_deref();
         self.f_int
             .par_chunks_mut(2 * TILE)
             .enumerate()
             .for_each(|(t, ft)| {
                 let ft = ft.as_chunks_mut::<2>().0;
                 ft.fill([0.0; 2]);
-                let n0 = (t * TILE) as u32;
-                for r in &runs[tile_ptr[t] as usize..tile_ptr[t + 1] as usize] {
-                    let (a, b) = (r[0] as usize, r[1] as usize);
-                    match s0 {
-                        None => k.run(a, b, n0, ft, |_| [0.0; 3]),
-                        Some(s0) => k.run(a, b, n0, ft, |e| s0[e]),
-                    }
-                }
+                let runs = &runs[tile_ptr[t] as usize..tile_ptr[t + 1] as usize];
+                k.run_tile(runs, (t * TILE) as u32, ft, Simd::Avx512);
             });
     }
 
@@ -1100,8 +1091,7 @@ impl<L: CohesiveLaw> Model<L> {
         let u = &self.u;
         let s0 = self.s0.as_deref();
         let conn = &self.conn;
-        let grad = &self.grad;
-        let at = &self.at;
+        let geo = &self.geo;
         self.felem.resize(conn.len(), [0.0; 6]);
         self.felem
             .par_chunks_mut(CHUNK)
@@ -1119,10 +1109,10 @@ impl<L: CohesiveLaw> Model<L> {
                         u[2 * tri[2] as usize],
                         u[2 * tri[2] as usize + 1],
                     ];
-                    let g = &grad[e];
+                    let g = &geo.grad(e);
                     let sig =
                         element::stress(d, element::strain(g, &ue), s0.map_or([0.0; 3], |s| s[e]));
-                    *f = element::force(g, sig, at[e]);
+                    *f = element::force(g, sig, geo.at(e));
                 }
             });
         gather(&self.gptr, &self.gidx, &self.felem, &mut self.f_int);
@@ -1134,7 +1124,7 @@ impl<L: CohesiveLaw> Model<L> {
         let u = &self.u;
         let s0 = self.s0.as_deref();
         let conn = &self.conn;
-        let grad = &self.grad;
+        let geo = &self.geo;
         self.stress.resize(conn.len(), [0.0; 3]);
         self.stress
             .par_chunks_mut(CHUNK)
@@ -1153,7 +1143,7 @@ impl<L: CohesiveLaw> Model<L> {
                     ];
                     *s = element::stress(
                         d,
-                        element::strain(&grad[e], &ue),
+                        element::strain(&geo.grad(e), &ue),
                         s0.map_or([0.0; 3], |s| s[e]),
                     );
                 }
@@ -1358,8 +1348,8 @@ impl<L: CohesiveLaw> Model<L> {
         let bulk = (0..self.conn.len())
             .into_par_iter()
             .map(|e| {
-                let k = element::stiffness(&self.grad[e], d, self.at[e]);
-                element::max_eigenvalue6(&k) * 3.0 / (rho * self.rho_factor[e] * self.at[e])
+                let k = element::stiffness(&self.geo.grad(e), d, self.geo.at(e));
+                element::max_eigenvalue6(&k) * 3.0 / (rho * self.rho_factor[e] * self.geo.at(e))
             })
             .reduce(|| 0.0, f64::max);
         let mut per_node = vec![0.0; self.num_nodes()];
@@ -1436,8 +1426,7 @@ impl<L: CohesiveLaw> Model<L> {
     fn apply_stiffness_into(&self, x: &[f64], y: &mut [f64], fe: &mut [[f64; 6]]) {
         let d = self.d;
         let conn = &self.conn;
-        let grad = &self.grad;
-        let at = &self.at;
+        let geo = &self.geo;
         fe.par_chunks_mut(CHUNK).enumerate().for_each(|(c, fc)| {
             for (i, f) in fc.iter_mut().enumerate() {
                 let e = c * CHUNK + i;
@@ -1450,11 +1439,11 @@ impl<L: CohesiveLaw> Model<L> {
                     x[2 * tri[2] as usize],
                     x[2 * tri[2] as usize + 1],
                 ];
-                let g = &grad[e];
+                let g = &geo.grad(e);
                 *f = element::force(
                     g,
                     element::stress(d, element::strain(g, &ue), [0.0; 3]),
-                    at[e],
+                    geo.at(e),
                 );
             }
         });
@@ -1797,8 +1786,8 @@ impl<L: CohesiveLaw> Model<L> {
         let rho = self.material.density();
         let (mut base, mut scaled, mut count) = (0.0, 0.0, 0);
         for e in 0..self.conn.len() {
-            let k = element::stiffness(&self.grad[e], self.d, self.at[e]);
-            let lam = element::max_eigenvalue6(&k) * 3.0 / (rho * self.at[e]);
+            let k = element::stiffness(&self.geo.grad(e), self.d, self.geo.at(e));
+            let lam = element::max_eigenvalue6(&k) * 3.0 / (rho * self.geo.at(e));
             let dte = 2.0 / lam.sqrt();
             let f = if dte < target_dt {
                 (target_dt / dte).powi(2)
@@ -1809,8 +1798,8 @@ impl<L: CohesiveLaw> Model<L> {
                 count += 1;
             }
             self.rho_factor[e] = f;
-            base += rho * self.at[e];
-            scaled += rho * f * self.at[e];
+            base += rho * self.geo.at(e);
+            scaled += rho * f * self.geo.at(e);
         }
         self.sync_topology();
         self.refresh_external();
@@ -1875,48 +1864,6 @@ impl<L: CohesiveLaw> Model<L> {
 }
 
 /// The element data the fused kernel reads.
-struct TileKernel<'a> {
-    d: (f64, f64, f64),
-    u: &'a [[f64; 2]],
-    conn: &'a [[u32; 3]],
-    grad: &'a [[f64; 6]],
-    at: &'a [f64],
-}
-
-impl TileKernel<'_> {
-    /// Adds the forces of elements `a..b` to the tile `ft` of nodes starting at `n0` (nodes
-    /// outside the tile are skipped), in ascending element order.
-    #[inline(always)]
-    fn run(
-        &self,
-        a: usize,
-        b: usize,
-        n0: u32,
-        ft: &mut [[f64; 2]],
-        s0: impl Fn(usize) -> [f64; 3],
-    ) {
-        let len = ft.len() as u32;
-        let conn = &self.conn[a..b];
-        let grad = &self.grad[a..b];
-        let at = &self.at[a..b];
-        let u = self.u;
-        for (i, ((tri, g), &at)) in conn.iter().zip(grad).zip(at).enumerate() {
-            let [u0, u1, u2] = [u[tri[0] as usize], u[tri[1] as usize], u[tri[2] as usize]];
-            let ue = [u0[0], u0[1], u1[0], u1[1], u2[0], u2[1]];
-            let sig = element::stress(self.d, element::strain(g, &ue), s0(a + i));
-            let f = element::force(g, sig, at);
-            for k in 0..3 {
-                let l = tri[k].wrapping_sub(n0);
-                if l < len {
-                    let o = &mut ft[l as usize];
-                    o[0] += f[2 * k];
-                    o[1] += f[2 * k + 1];
-                }
-            }
-        }
-    }
-}
-
 /// f[node] = Σ over the node's (element, local) entries of the element force, in ascending
 /// element order (the same order a serial scatter uses, so the result is bit-identical to it).
 fn gather(gptr: &[u32], gidx: &[u32], fe: &[[f64; 6]], f: &mut [f64]) {
@@ -1944,7 +1891,7 @@ impl<L: CohesiveLaw> Model<L> {
         let mut tri =
             sprs::TriMat::with_capacity((n, n), 36 * self.conn.len() + 64 * self.coh.len());
         for (e, c) in self.conn.iter().enumerate() {
-            let k = element::stiffness(&self.grad[e], self.d, self.at[e]);
+            let k = element::stiffness(&self.geo.grad(e), self.d, self.geo.at(e));
             let dofs = [
                 2 * c[0] as usize,
                 2 * c[0] as usize + 1,

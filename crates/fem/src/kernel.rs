@@ -1,0 +1,503 @@
+//! Element geometry in blocks of [`LANES`] elements (structure of arrays inside a block) and the
+//! fused tile kernel of the bulk internal force, vectorised across elements.
+//!
+//! The vector paths (AVX-512F with eight elements per register, or AVX2 with four, chosen at
+//! run time by `is_x86_feature_detected!`, never FMA) evaluate one element per lane with
+//! exactly the multiplications and additions of the scalar [`element::strain`],
+//! [`element::stress`] and [`element::force`] in the same order; the nodal sums are then
+//! accumulated element by element in ascending order.
+//! All paths therefore give bit-identical forces.
+
+use crate::element;
+
+/// Elements per geometry block (one per AVX-512 lane).
+pub(crate) const LANES: usize = 8;
+
+/// Prefetch distance of the SIMD kernels in the geometry stream (bytes; the connectivity
+/// stream is prefetched a quarter of it ahead, as it is ~4× thinner).
+const PREFETCH_BYTES: usize = 3584;
+
+/// Gradients and area × thickness of [`LANES`] consecutive elements, lane `j` = element
+/// `LANES·block + j`; 448 bytes, 64-byte aligned so each row is one aligned vector load.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub(crate) struct GeoBlock {
+    /// `g[k][j]`: gradient component k (b1, b2, b3, c1, c2, c3) of lane j (1/m).
+    g: [[f64; LANES]; 6],
+    /// Area × thickness of lane j (m³).
+    at: [f64; LANES],
+}
+
+/// Per-element gradients and area × thickness, stored in [`GeoBlock`]s (padding lanes zero).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Geometry {
+    blocks: Vec<GeoBlock>,
+    len: usize,
+}
+
+impl Geometry {
+    /// Empty geometry with room for `n` elements.
+    pub(crate) fn with_capacity(n: usize) -> Self {
+        Geometry {
+            blocks: Vec::with_capacity(n.div_ceil(LANES)),
+            len: 0,
+        }
+    }
+
+    /// Appends one element.
+    pub(crate) fn push(&mut self, g: [f64; 6], at: f64) {
+        let j = self.len % LANES;
+        if j == 0 {
+            self.blocks.push(GeoBlock::default());
+        }
+        let b = self.blocks.last_mut().expect("a block was just pushed");
+        for (row, gk) in b.g.iter_mut().zip(g) {
+            row[j] = gk;
+        }
+        b.at[j] = at;
+        self.len += 1;
+    }
+
+    /// Gradients `[b1, b2, b3, c1, c2, c3]` of element `e`.
+    #[inline(always)]
+    pub(crate) fn grad(&self, e: usize) -> [f64; 6] {
+        let b = &self.blocks[e / LANES];
+        let j = e % LANES;
+        [
+            b.g[0][j], b.g[1][j], b.g[2][j], b.g[3][j], b.g[4][j], b.g[5][j],
+        ]
+    }
+
+    /// Area × thickness of element `e`.
+    #[inline(always)]
+    pub(crate) fn at(&self, e: usize) -> f64 {
+        self.blocks[e / LANES].at[e % LANES]
+    }
+}
+
+/// Instruction sets of the tile kernel, in increasing order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Simd {
+    /// One element at a time.
+    Scalar,
+    /// Four elements in AVX2 lanes.
+    Avx2,
+    /// Eight elements in AVX-512 lanes (AVX2 for groups of four).
+    Avx512,
+}
+
+impl Simd {
+    /// The widest set this CPU supports.
+    pub(crate) fn detect() -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    return Simd::Avx512;
+                }
+                return Simd::Avx2;
+            }
+        }
+        Simd::Scalar
+    }
+}
+
+/// Inputs of the fused tile kernel.
+pub(crate) struct TileKernel<'a> {
+    /// Elastic constants (D11, D12, D33).
+    pub(crate) d: (f64, f64, f64),
+    /// Nodal displacements.
+    pub(crate) u: &'a [[f64; 2]],
+    /// Connectivity.
+    pub(crate) conn: &'a [[u32; 3]],
+    /// Element geometry.
+    pub(crate) geo: &'a Geometry,
+    /// Initial stress per element, if any.
+    pub(crate) s0: Option<&'a [[f64; 3]]>,
+}
+
+impl TileKernel<'_> {
+    /// Adds the forces of the elements of `runs` (ascending ranges `[start, end)`) to the tile
+    /// `ft` of nodes starting at `n0` (nodes outside the tile are skipped), in ascending element
+    /// order, with the instruction set `simd` (lowered to what the CPU has).
+    pub(crate) fn run_tile(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]], simd: Simd) {
+        match simd.min(Simd::detect()) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has AVX2 and AVX-512F (run-time detection).
+            Simd::Avx512 => unsafe { self.run_tile_avx512(runs, n0, ft) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has AVX2 (run-time detection).
+            Simd::Avx2 => unsafe { self.run_tile_avx2(runs, n0, ft) },
+            _ => {
+                for r in runs {
+                    for e in r[0] as usize..r[1] as usize {
+                        self.one(e, n0, ft);
+                    }
+                }
+            }
+        }
+    }
+
+    /// One element, scalar.
+    #[inline(always)]
+    fn one(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
+        let len = ft.len() as u32;
+        let tri = self.conn[e];
+        let u = self.u;
+        let [u0, u1, u2] = [u[tri[0] as usize], u[tri[1] as usize], u[tri[2] as usize]];
+        let ue = [u0[0], u0[1], u1[0], u1[1], u2[0], u2[1]];
+        let g = self.geo.grad(e);
+        let s0 = self.s0.map_or([0.0; 3], |s| s[e]);
+        let sig = element::stress(self.d, element::strain(&g, &ue), s0);
+        let f = element::force(&g, sig, self.geo.at(e));
+        for k in 0..3 {
+            let l = tri[k].wrapping_sub(n0);
+            if l < len {
+                let o = &mut ft[l as usize];
+                o[0] += f[2 * k];
+                o[1] += f[2 * k + 1];
+            }
+        }
+    }
+
+    /// [`TileKernel::run_tile`] with the elements in SIMD lanes: aligned groups of eight in
+    /// AVX-512 registers when `avx512`, then groups of four in AVX2 registers; the head and
+    /// tail of each run that fill no group are scalar.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2, and AVX-512F when `avx512`.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn run_tile_simd<const AVX512: bool>(
+        &self,
+        runs: &[[u32; 2]],
+        n0: u32,
+        ft: &mut [[f64; 2]],
+    ) {
+        for r in runs {
+            let (a, b) = (r[0] as usize, r[1] as usize);
+            let head = a.next_multiple_of(4).min(b);
+            for e in a..head {
+                self.one(e, n0, ft);
+            }
+            let mut e = head;
+            if AVX512 {
+                if e % LANES != 0 && e + 4 <= b {
+                    // SAFETY: AVX2 is available (caller's contract); `e` is a multiple of 4.
+                    unsafe { self.quad_avx2(e, n0, ft) };
+                    e += 4;
+                }
+                while e + LANES <= b {
+                    // SAFETY: AVX-512F is available; `e` is a multiple of 8.
+                    unsafe { self.octet_avx512(e, n0, ft) };
+                    e += LANES;
+                }
+            }
+            while e + 4 <= b {
+                // SAFETY: AVX2 is available; `e` is a multiple of 4.
+                unsafe { self.quad_avx2(e, n0, ft) };
+                e += 4;
+            }
+            for e in e..b {
+                self.one(e, n0, ft);
+            }
+        }
+    }
+
+    /// [`TileKernel::run_tile_simd`] without AVX-512.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_tile_avx2(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]]) {
+        // SAFETY: forwarded contract.
+        unsafe { self.run_tile_simd::<false>(runs, n0, ft) }
+    }
+
+    /// [`TileKernel::run_tile_simd`] with AVX-512.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f")]
+    unsafe fn run_tile_avx512(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]]) {
+        // SAFETY: forwarded contract.
+        unsafe { self.run_tile_simd::<true>(runs, n0, ft) }
+    }
+
+    /// Block index, lane offset and the 4·k node indices of elements `e..e + n` (bounds
+    /// checked once), and software prefetches of the geometry and connectivity streams ahead
+    /// (the hardware prefetcher alone leaves the single-thread kernel waiting on them).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn prepare<const N: usize>(&self, e: usize) -> (&GeoBlock, usize, &[[u32; 3]; N]) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let gp = self
+            .geo
+            .blocks
+            .as_ptr()
+            .cast::<i8>()
+            .wrapping_add(e * size_of::<GeoBlock>() / LANES + PREFETCH_BYTES);
+        let cp = self
+            .conn
+            .as_ptr()
+            .cast::<i8>()
+            .wrapping_add(12 * e + PREFETCH_BYTES / 4);
+        // SAFETY: prefetches never fault and read nothing Rust can observe.
+        unsafe {
+            for off in (0..N * size_of::<GeoBlock>() / LANES).step_by(64) {
+                _mm_prefetch::<_MM_HINT_T0>(gp.wrapping_add(off));
+            }
+            _mm_prefetch::<_MM_HINT_T0>(cp);
+        }
+        let c: &[[u32; 3]; N] = self.conn[e..e + N].try_into().expect("a group of elements");
+        let top = c.iter().flatten().fold(0, |m, &n| m.max(n));
+        assert!((top as usize) < self.u.len(), "node index out of range");
+        (&self.geo.blocks[e / LANES], e % LANES, c)
+    }
+
+    /// Elements `e..e + 4` (`e` a multiple of 4) in AVX2 lanes.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn quad_avx2(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
+        use std::arch::x86_64::*;
+        let (blk, off, c) = self.prepare::<4>(e);
+        let u = self.u;
+        // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
+        let p = |j: usize, k: usize| unsafe {
+            _mm_loadu_pd(u.get_unchecked(c[j][k] as usize).as_ptr())
+        };
+        // local node k of the four elements, one element per lane:
+        // [x0, y0, x2, y2] and [x1, y1, x3, y3] → [x0, x1, x2, x3], [y0, y1, y2, y3]
+        let gather = |k: usize| {
+            let ac = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p(0, k)), p(2, k));
+            let bd = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p(1, k)), p(3, k));
+            (_mm256_unpacklo_pd(ac, bd), _mm256_unpackhi_pd(ac, bd))
+        };
+        // SAFETY: `off` is 0 or 4 and the rows of a `GeoBlock` are 64-byte aligned `[f64; 8]`.
+        let row = |r: &[f64; LANES]| unsafe { _mm256_load_pd(r.as_ptr().add(off)) };
+        let s0 = self.s0.map(|s| {
+            let s = &s[e..e + 4];
+            let lane = |i: usize| _mm256_setr_pd(s[0][i], s[1][i], s[2][i], s[3][i]);
+            [lane(0), lane(1), lane(2)]
+        });
+        let s0 = s0.unwrap_or([_mm256_setzero_pd(); 3]);
+        let d = self.d;
+        let dd = [
+            _mm256_set1_pd(d.0),
+            _mm256_set1_pd(d.1),
+            _mm256_set1_pd(d.2),
+        ];
+        let f = element_forces!(
+            gather,
+            row,
+            blk,
+            s0,
+            dd,
+            |x, y| _mm256_mul_pd(x, y),
+            |x, y| _mm256_add_pd(x, y)
+        );
+        // back to (fx, fy) pairs: lo = [fx0, fy0, fx2, fy2], hi = [fx1, fy1, fx3, fy3]
+        let lo = f.map(|(x, y)| _mm256_unpacklo_pd(x, y));
+        let hi = f.map(|(x, y)| _mm256_unpackhi_pd(x, y));
+        let pair = |j: usize, k: usize| match j {
+            0 => _mm256_castpd256_pd128(lo[k]),
+            1 => _mm256_castpd256_pd128(hi[k]),
+            2 => _mm256_extractf128_pd::<1>(lo[k]),
+            _ => _mm256_extractf128_pd::<1>(hi[k]),
+        };
+        scatter!(c, n0, ft, pair);
+    }
+
+    /// Elements `e..e + 8` (`e` a multiple of 8) in AVX-512 lanes.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f")]
+    unsafe fn octet_avx512(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
+        use std::arch::x86_64::*;
+        let (blk, _, c) = self.prepare::<8>(e);
+        let u = self.u;
+        // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
+        let p = |j: usize, k: usize| unsafe {
+            _mm_loadu_pd(u.get_unchecked(c[j][k] as usize).as_ptr())
+        };
+        let pair256 = |j: usize, m: usize, k: usize| {
+            _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p(j, k)), p(m, k))
+        };
+        // [x0, y0, x2, y2, x4, y4, x6, y6] and [x1, y1, x3, y3, ...] → [x0..x7], [y0..y7]
+        let gather = |k: usize| {
+            let even =
+                _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(pair256(0, 2, k)), pair256(4, 6, k));
+            let odd =
+                _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(pair256(1, 3, k)), pair256(5, 7, k));
+            (_mm512_unpacklo_pd(even, odd), _mm512_unpackhi_pd(even, odd))
+        };
+        // SAFETY: the rows of a `GeoBlock` are 64-byte aligned `[f64; 8]`.
+        let row = |r: &[f64; LANES]| unsafe { _mm512_load_pd(r.as_ptr()) };
+        let s0 = self.s0.map(|s| {
+            let s = &s[e..e + LANES];
+            let lane = |i: usize| {
+                _mm512_setr_pd(
+                    s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], s[6][i], s[7][i],
+                )
+            };
+            [lane(0), lane(1), lane(2)]
+        });
+        let s0 = s0.unwrap_or([_mm512_setzero_pd(); 3]);
+        let d = self.d;
+        let dd = [
+            _mm512_set1_pd(d.0),
+            _mm512_set1_pd(d.1),
+            _mm512_set1_pd(d.2),
+        ];
+        let f = element_forces!(
+            gather,
+            row,
+            blk,
+            s0,
+            dd,
+            |x, y| _mm512_mul_pd(x, y),
+            |x, y| _mm512_add_pd(x, y)
+        );
+        // lo = [fx0, fy0, fx2, fy2, fx4, fy4, fx6, fy6], hi = the odd elements
+        let lo = f.map(|(x, y)| _mm512_unpacklo_pd(x, y));
+        let hi = f.map(|(x, y)| _mm512_unpackhi_pd(x, y));
+        let half = |v: __m512d, h: usize| match h {
+            0 => _mm512_castpd512_pd256(v),
+            _ => _mm512_extractf64x4_pd::<1>(v),
+        };
+        let pair = |j: usize, k: usize| {
+            let v = half(if j.is_multiple_of(2) { lo[k] } else { hi[k] }, j / 4);
+            match (j / 2) % 2 {
+                0 => _mm256_castpd256_pd128(v),
+                _ => _mm256_extractf128_pd::<1>(v),
+            }
+        };
+        scatter!(c, n0, ft, pair);
+    }
+}
+
+/// Forces (fx, fy) of local nodes 1–3 of a group of elements in SIMD lanes, with exactly the
+/// operations of [`element::strain`], [`element::stress`] and [`element::force`] in the same
+/// order.
+#[cfg(target_arch = "x86_64")]
+macro_rules! element_forces {
+    ($gather:ident, $row:ident, $blk:ident, $s0:ident, $dd:ident, $mul:expr, $add:expr) => {{
+        let (mul, add) = ($mul, $add);
+        let (ux0, uy0) = $gather(0);
+        let (ux1, uy1) = $gather(1);
+        let (ux2, uy2) = $gather(2);
+        let g = &$blk.g;
+        let (b1, b2, b3) = ($row(&g[0]), $row(&g[1]), $row(&g[2]));
+        let (c1, c2, c3) = ($row(&g[3]), $row(&g[4]), $row(&g[5]));
+        let at = $row(&$blk.at);
+        // element::strain
+        let exx = add(add(mul(b1, ux0), mul(b2, ux1)), mul(b3, ux2));
+        let eyy = add(add(mul(c1, uy0), mul(c2, uy1)), mul(c3, uy2));
+        let gxy = add(
+            add(
+                add(
+                    add(add(mul(c1, ux0), mul(c2, ux1)), mul(c3, ux2)),
+                    mul(b1, uy0),
+                ),
+                mul(b2, uy1),
+            ),
+            mul(b3, uy2),
+        );
+        // element::stress
+        let sxx = add(add(mul($dd[0], exx), mul($dd[1], eyy)), $s0[0]);
+        let syy = add(add(mul($dd[1], exx), mul($dd[0], eyy)), $s0[1]);
+        let sxy = add(mul($dd[2], gxy), $s0[2]);
+        // element::force
+        let fx = |b, c| mul(at, add(mul(b, sxx), mul(c, sxy)));
+        let fy = |b, c| mul(at, add(mul(c, syy), mul(b, sxy)));
+        [
+            (fx(b1, c1), fy(b1, c1)),
+            (fx(b2, c2), fy(b2, c2)),
+            (fx(b3, c3), fy(b3, c3)),
+        ]
+    }};
+}
+#[cfg(target_arch = "x86_64")]
+use element_forces;
+
+/// Adds the force pairs `$pair(j, k)` of element j, local node k, to the tile in ascending
+/// element order, as the scalar `o[0] += fx; o[1] += fy`.
+#[cfg(target_arch = "x86_64")]
+macro_rules! scatter {
+    ($c:ident, $n0:ident, $ft:ident, $pair:ident) => {{
+        let len = $ft.len() as u32;
+        for (j, tri) in $c.iter().enumerate() {
+            for k in 0..3 {
+                let l = tri[k].wrapping_sub($n0);
+                if l < len {
+                    let pr = $pair(j, k);
+                    // SAFETY: `l < len = ft.len()`; `o` points to a `[f64; 2]`.
+                    unsafe {
+                        let o = $ft.get_unchecked_mut(l as usize).as_mut_ptr();
+                        _mm_storeu_pd(o, _mm_add_pd(_mm_loadu_pd(o), pr));
+                    }
+                }
+            }
+        }
+    }};
+}
+#[cfg(target_arch = "x86_64")]
+use scatter;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The AVX2 path and the scalar path give bit-identical tile forces, with and without
+    /// initial stress, for runs starting and ending off the block boundaries and nodes outside
+    /// the tile (random geometry, displacements and connectivity).
+    #[test]
+    fn vector_tile_kernel_equals_scalar_bit_for_bit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (ne, nn) = (203, 90);
+        eprintln!("kernel test on {:?}", Simd::detect());
+        let mut geo = Geometry::with_capacity(ne);
+        let mut conn = vec![];
+        for _ in 0..ne {
+            let g: [f64; 6] = std::array::from_fn(|_| rng.random::<f64>() * 200.0 - 100.0);
+            geo.push(g, rng.random::<f64>() * 1e-3);
+            conn.push(std::array::from_fn(|_| rng.random_range(0..nn as u32)));
+        }
+        let u: Vec<[f64; 2]> = (0..nn)
+            .map(|_| [rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5])
+            .collect();
+        let s0: Vec<[f64; 3]> = (0..ne)
+            .map(|_| std::array::from_fn(|_| 1e6 * (rng.random::<f64>() - 0.5)))
+            .collect();
+        // heads and tails off the groups of 4 and 8, a lone group of 4 before groups of 8
+        let runs = [[0u32, 3], [5, 17], [18, 19], [21, 120], [124, 203]];
+        for s0 in [None, Some(&s0[..])] {
+            let k = TileKernel {
+                d: (1.3e11, 4.1e10, 4.4e10),
+                u: &u,
+                conn: &conn,
+                geo: &geo,
+                s0,
+            };
+            let bits = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let run = |simd| {
+                let mut ft = vec![[0.0; 2]; 60];
+                k.run_tile(&runs, 20, &mut ft, simd);
+                ft
+            };
+            let scalar = run(Simd::Scalar);
+            assert!(scalar.iter().flatten().any(|&x| x != 0.0));
+            // on a CPU without AVX2/AVX-512 these fall back to the scalar path
+            assert_eq!(bits(&scalar), bits(&run(Simd::Avx2)));
+            assert_eq!(bits(&scalar), bits(&run(Simd::Avx512)));
+        }
+    }
+}
