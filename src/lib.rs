@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use thiserror::Error;
 
 pub mod compare;
+pub mod kgd;
 pub mod output;
 pub mod scene;
 

@@ -102,6 +102,48 @@ pub struct RunSpec {
     pub outputs: usize,
 }
 
+/// Numerical settings of the coupled run (all optional in a scene file; defaults below).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NumericsSpec {
+    /// FEM steps per fluid step (≥ 1): the fluid's macro step is this × the FEM stable step, so
+    /// the solid subcycles ⌊ratio⌋ + 1 times (seed Eq. 9). Default 4.
+    pub fluid_step_ratio: f64,
+    /// Safety factor of the FEM step on its Lanczos stability limit, in (0, 1]. Default 0.8.
+    pub fem_safety: f64,
+    /// Facets are checked for insertion every this many FEM steps (≥ 1). Default 1.
+    pub insertion_check_every: u32,
+    /// FEM steps between re-estimates of the stable step after insertions (≥ 1). Default 200.
+    pub step_refresh: u64,
+    /// Mass-proportional damping c (1/s, ≥ 0) of the solid; 0 = none. Default 0.
+    pub mass_damping: f64,
+    /// Initial pressure of the fluid in the well slot as a fraction of σ_c (in [0, 1)): the
+    /// solid starts in static equilibrium with it, so the slot is open and holds fluid at t = 0.
+    /// Default 0.5.
+    pub well_prepressure: f64,
+    /// Fluid lag: `false` (default) = zero lag, every open cell is wet (the reference's
+    /// assumption); `true` = cells whose absolute pressure would fall below
+    /// `cavitation_pressure` are held at it and fill progressively.
+    pub fluid_lag: bool,
+    /// Cavitation (vapour) pressure of the lag zone, absolute (Pa). Default 0.
+    pub cavitation_pressure: f64,
+}
+
+impl Default for NumericsSpec {
+    fn default() -> Self {
+        Self {
+            fluid_step_ratio: 4.0,
+            fem_safety: 0.8,
+            insertion_check_every: 1,
+            step_refresh: 200,
+            mass_damping: 0.0,
+            well_prepressure: 0.5,
+            fluid_lag: false,
+            cavitation_pressure: 0.0,
+        }
+    }
+}
+
 /// A whole scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -120,6 +162,9 @@ pub struct SceneSpec {
     pub mesh: MeshSpec,
     /// Run control.
     pub run: RunSpec,
+    /// Numerical settings (optional section `[numerics]`).
+    #[serde(default)]
+    pub numerics: NumericsSpec,
 }
 
 fn positive(key: &'static str, value: f64) -> Result<(), SceneError> {
@@ -242,6 +287,47 @@ impl SceneSpec {
                 key: "injection.well_half_length",
                 value: self.injection.well_half_length,
                 bound: "must span at least one element (>= mesh.h_fine)",
+            });
+        }
+        let n = &self.numerics;
+        at_least(
+            "numerics.fluid_step_ratio",
+            n.fluid_step_ratio,
+            1.0,
+            "must be finite and >= 1",
+        )?;
+        if !(n.fem_safety > 0.0 && n.fem_safety <= 1.0) {
+            return Err(SceneError::Parameter {
+                key: "numerics.fem_safety",
+                value: n.fem_safety,
+                bound: "must lie in (0, 1]",
+            });
+        }
+        if n.insertion_check_every == 0 {
+            return Err(SceneError::Parameter {
+                key: "numerics.insertion_check_every",
+                value: 0.0,
+                bound: "must be >= 1",
+            });
+        }
+        if n.step_refresh == 0 {
+            return Err(SceneError::Parameter {
+                key: "numerics.step_refresh",
+                value: 0.0,
+                bound: "must be >= 1",
+            });
+        }
+        at_least(
+            "numerics.mass_damping",
+            n.mass_damping,
+            0.0,
+            "must be finite and >= 0",
+        )?;
+        if !(n.well_prepressure >= 0.0 && n.well_prepressure < 1.0) {
+            return Err(SceneError::Parameter {
+                key: "numerics.well_prepressure",
+                value: n.well_prepressure,
+                bound: "must lie in [0, 1)",
             });
         }
         positive("run.end_time", self.run.end_time)?;

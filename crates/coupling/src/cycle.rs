@@ -58,8 +58,10 @@ pub struct CycleReport {
 /// The side with the larger stable step is slow and sets the macro step Δt; the fast side takes
 /// n = ⌊Δt/Δt_fast⌋ + 1 substeps of Δt/n (seed Eq. 9), each safely below its stable step.
 ///
-/// * **Solid fast** (seed's FEM–LBM case): the fluid steps first, seeing the faces extrapolated
-///   to the end of the step (x + Δt·v); the solid then subcycles with the fluid loads held or
+/// * **Solid fast** (seed's FEM–LBM case): the fluid steps first, seeing the faces the solid
+///   predicts for the end of the step under its held loads ([`SolidModel::predicted_boundary`];
+///   by default x + Δt·v) and the solid's response to its load change
+///   ([`SolidModel::response_time2`]); the solid then subcycles with the fluid loads held or
 ///   interpolated between the previous and new loads.
 /// * **Fluid fast** (soft solids): the solid steps first under the impulse-averaged loads of the
 ///   previous cycle, L̄ = Σ dtₖ Lₖ / Δt; the fluid then subcycles seeing the faces interpolated
@@ -147,19 +149,16 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             let dt = dtf.min(self.cfg.max_step);
             let n = substeps(dt, dts)?;
             let q = self.cfg.schedule.mean_rate(t0, t0 + dt);
-            let pred = start.extrapolate(dt);
             let h = dt / n as f64;
-            let response_time2 = h
-                * h
-                * (0..n)
-                    .map(|k| {
-                        let th = match self.cfg.load_interpolation {
-                            LoadInterpolation::Hold => 1.0,
-                            LoadInterpolation::Linear => (k as f64 + 0.5) / n as f64,
-                        };
-                        th * (n - k) as f64
-                    })
-                    .sum::<f64>();
+            let theta: Vec<f64> = (0..n)
+                .map(|k| match self.cfg.load_interpolation {
+                    LoadInterpolation::Hold => 1.0,
+                    LoadInterpolation::Linear => (k as f64 + 0.5) / n as f64,
+                })
+                .collect();
+            let response_time2 = self.solid.response_time2(h, &theta);
+            // the faces the solid reaches under the loads it holds; the fluid adds its own change
+            let pred = self.solid.predicted_boundary(h, n);
             self.fluid
                 .update_geometry(&pred, &FluidStep { dt, response_time2 })
                 .map_err(|e| CouplingError::Fluid(Box::new(e)))?;

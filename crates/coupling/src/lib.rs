@@ -17,12 +17,11 @@
 //! ## Adapters (cargo features)
 //! * `lubrication`: [`lubrication::LubricationFluid`] makes the cubic-law fluid of
 //!   hydrofrac-lubrication a [`FluidModel`] (one crack: the one holding the well).
-//! * `fem`, `lbm`: *not written yet.* The FEM adapter must implement [`SolidModel`]: export the
-//!   cohesive faces of topo's cracks as paired [`FacePolyline`]s ordered along the crack, with
-//!   the lumped inverse masses, and apply each segment traction as consistent nodal forces
-//!   (half per end node for T3 edges). The LBM adapter must implement [`FluidModel`]:
-//!   faces → solid fractions and wall velocities of the cut cells; cell forces → segment
-//!   tractions, conserving total force and moment (issue 9).
+//! * `fem`: [`fem::FemSolid`] makes the explicit FEM of hydrofrac-fem a [`SolidModel`]: the
+//!   crack holding the well from topo's `cracks()` as paired face polylines with inverse lumped
+//!   masses, facet pressures back, and a free-motion prediction of the faces over the coming
+//!   fluid step ([`SolidModel::predicted_boundary`]).
+//! * `lbm`: the lattice-Boltzmann adapter (issue 9).
 //!
 //! ## Example: a spring-mass "solid" and a fluid reservoir
 //!
@@ -73,6 +72,10 @@
 
 mod cycle;
 mod faces;
+#[cfg(feature = "fem")]
+pub mod fem;
+#[cfg(feature = "lbm")]
+pub mod lattice;
 #[cfg(feature = "lubrication")]
 pub mod lubrication;
 mod schedule;
@@ -136,6 +139,28 @@ pub trait SolidModel {
     fn apply_loads(&mut self, loads: &FaceLoads) -> Result<(), Self::Error>;
     /// Advances the solid by `dt` (s).
     fn advance(&mut self, dt: f64) -> Result<(), Self::Error>;
+    /// The faces as the solid predicts them after `n` substeps of `h` (s) under the loads it
+    /// holds now (its *free* motion: no load change from the fluid). The fluid adds its own load
+    /// change through [`FluidStep::response_time2`]. Default: linear extrapolation x + n h v,
+    /// which ignores the solid's acceleration over the step; an explicit solid should override it
+    /// with its integrator's own prediction (the FEM adapter does).
+    fn predicted_boundary(&self, h: f64, n: u64) -> SolidBoundary {
+        self.boundary().extrapolate(h * n as f64)
+    }
+    /// Response time² (s²) of the solid to a load change held with weights `theta[k]` over the
+    /// `theta.len()` substeps of `h`: a face node of inverse mass m⁻¹ moves by
+    /// `response_time2 · m⁻¹ · δF`. Default h² Σₖ θₖ (n − k) (symplectic Euler: the kick of
+    /// substep k acts on the positions of substeps k … n−1); velocity Verlet gives
+    /// h² Σₖ θₖ (n − k − ½).
+    fn response_time2(&self, h: f64, theta: &[f64]) -> f64 {
+        let n = theta.len();
+        h * h
+            * theta
+                .iter()
+                .enumerate()
+                .map(|(k, th)| th * (n - k) as f64)
+                .sum::<f64>()
+    }
 }
 
 /// A fluid that takes the crack faces and their motion and returns face tractions.

@@ -5,13 +5,15 @@
 //! the mid-line's left normal gives the station apertures, and each cell's pressure acts on the
 //! two face segments of that cell (+p n on the upper face, −p n on the lower, n the segment's
 //! left normal). When the solid hands inverse lumped masses, the adapter passes the explicit
-//! solid's compliance c = τ²(1/m₊ + 1/m₋)·(tributary length) to the fluid, τ² being
+//! solid's compliance c = τ²(1/m₊ + 1/m₋)·(tributary length) to the fluid (0 at a station whose
+//! two faces share one node, a crack tip, which the two faces' pressures cannot open), τ² being
 //! [`FluidStep::response_time2`], which makes the staggered loop stable at the solid's step
 //! (hydrofrac-lubrication docs). This needs the fluid to be the slow side (its `max_step` at
 //! least the solid's stable step, so the solid subcycles): when the fluid subcycles, its loads
 //! reach the solid only at the solid's next step, τ² = 0, and a stiff fluid is not stabilised.
 //! When the stations change (crack growth), the fluid is regridded, carrying each cell's fluid
-//! by the node ids of its end stations; new cells start empty.
+//! by the node ids of its end stations on either face (an insertion that duplicates a tip node
+//! leaves one face's ids of the tip cell unchanged); new cells start empty.
 
 use crate::{FaceLoads, FluidModel, FluidStep, SolidBoundary};
 use hydrofrac_lubrication::{
@@ -45,7 +47,7 @@ pub struct LubricationFluid {
     use_compliance: bool,
     solver: Option<LubricationSolver>,
     crack: usize,
-    keys: Vec<(usize, usize)>,
+    keys: Vec<[(usize, usize); 2]>,
     apertures: Vec<f64>,
     compliance: Vec<f64>,
     pending_fill: Option<f64>,
@@ -168,8 +170,14 @@ impl FluidModel for LubricationFluid {
                 let lo = if k > 0 { s[k] - s[k - 1] } else { 0.0 };
                 let hi = if k + 1 < m { s[k + 1] - s[k] } else { 0.0 };
                 let trib = 0.5 * (lo + hi);
-                self.compliance
-                    .push(step.response_time2 * (u.inverse_masses[k] + l.inverse_masses[k]) * trib);
+                // a node shared by both faces (a crack tip) gets equal and opposite pressure
+                // forces from the two faces: the opening there cannot respond
+                let c = if u.node_ids[k] == l.node_ids[k] {
+                    0.0
+                } else {
+                    step.response_time2 * (u.inverse_masses[k] + l.inverse_masses[k]) * trib
+                };
+                self.compliance.push(c);
             }
         }
         let well = match (self.half_model, c.well_station) {
@@ -183,8 +191,15 @@ impl FluidModel for LubricationFluid {
             (false, Some(k)) => Well::Station(k),
             (false, None) => Well::None,
         };
-        let keys: Vec<(usize, usize)> = (0..m - 1)
-            .map(|k| (u.node_ids[k], u.node_ids[k + 1]))
+        // a cell is identified by its upper or its lower face segment: when a tip node is
+        // duplicated by an insertion, one of the two faces keeps both of its ids
+        let keys: Vec<[(usize, usize); 2]> = (0..m - 1)
+            .map(|k| {
+                [
+                    (u.node_ids[k], u.node_ids[k + 1]),
+                    (l.node_ids[k], l.node_ids[k + 1]),
+                ]
+            })
             .collect();
         match self.solver.as_mut() {
             None => {
@@ -201,7 +216,11 @@ impl FluidModel for LubricationFluid {
             Some(sv) => {
                 let carry: Vec<Option<usize>> = keys
                     .iter()
-                    .map(|key| self.keys.iter().position(|o| o == key))
+                    .map(|key| {
+                        self.keys
+                            .iter()
+                            .position(|o| o[0] == key[0] || o[1] == key[1])
+                    })
                     .collect();
                 sv.regrid(s, well, &carry)?;
             }

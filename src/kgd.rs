@@ -1,0 +1,1079 @@
+//! The coupled plane-strain KGD scene: explicit FEM + extrinsic PPR cohesive insertion along
+//! `y = 0` + the implicit cubic-law fluid, built from a [`SceneSpec`].
+//!
+//! ## Set-up (every choice is in `docs/validation/scenes.md`)
+//! * **Solid**: the full plane-strain body (both crack faces), a [`GradedRectangle`] of
+//!   `mesh.width × mesh.height` with fine cells `h ≤ mesh.h_fine` along `|x| ≤
+//!   mesh.fine_half_length`, all four edges fixed (the domain is ≥ 10 ℓ(T), so the clamped
+//!   boundary stiffens the crack by O((ℓ/R)²)). Density ρ_s × `solid.mass_scaling`. The
+//!   in-situ stress σ0 enters as an isotropic initial stress (−σ0) and as the fluid's reference
+//!   pressure; the fluid loads the faces with the absolute pressure.
+//! * **Well**: the crack-line facets whose midpoints lie within `injection.well_half_length`
+//!   of x = 0 are cut (a traction-free slot); the solid starts in static equilibrium with the
+//!   slot pressurised at `numerics.well_prepressure × σ_c` (+ σ0), and the slot is filled with
+//!   fluid at that pressure, so it is open at t = 0 (time origin = injection start).
+//! * **Fracture**: only the other crack-line facets may fracture (the KGD path is known),
+//!   extrinsically: the PPR law (α = β = `cohesive.shape`, φn = φt = G_c, σmax = τmax = σ_c) is
+//!   inserted where the facet traction reaches σ_c (seed criterion: t_n ≥ σ_c or |t_s| ≥ τ_c).
+//! * **Fluid**: [`LubricationFluid`] on the crack holding the well (zero lag), Q0 split into the
+//!   two wings at the well station, with the explicit solid's compliance; the solid subcycles
+//!   (the fluid step is `numerics.fluid_step_ratio` FEM steps) and hands the fluid its
+//!   predicted free face positions ([`FemSolid`]).
+//!
+//! ## Measured half-lengths (per wing, averaged over the two wings)
+//! * `fluid_front`: the far edge of the last wet cell reached from the well (zero lag: the
+//!   last open cell);
+//! * `cohesive_tip`: the end of the fractured path (the last inserted facet's outer node);
+//! * `damaged_front`: the outer end of the farthest facet that is cut or fully failed
+//!   (both PPR integration points failed);
+//! * `opening_tip` (**the one compared** with the LEFM reference): the opening profile's zero,
+//!   located inside an element by extrapolating w^{3/2} linearly through the two outermost
+//!   stations with w ≥ 2 % of w(0) — the viscous tip asymptote w ∝ (ℓ − x)^{2/3} of the
+//!   reference for K ≲ 1 (kgd.md §2). It falls inside the cohesive zone, where the LEFM tip of
+//!   an equivalent crack lies.
+
+use crate::SceneError;
+use crate::compare::{log_log_slope, relative_error};
+use crate::output::{CsvTable, LinePlot, Series, SeriesStyle, VtkField, write_text, write_vtk};
+use crate::scene::{FluidKind, SceneSpec};
+use hydrofrac_analytic::{KgdParams, KgdSolution, shut_in_arrest};
+use hydrofrac_coupling::fem::{FemAdapterError, FemSolid};
+use hydrofrac_coupling::lubrication::{LubricationAdapterError, LubricationFluid};
+use hydrofrac_coupling::{
+    CouplingCycle, CouplingError, CycleConfig, InjectionSchedule, LoadInterpolation,
+    PressureReference, SolidModel, Subcycling,
+};
+use hydrofrac_fem::{
+    Constraint, Dof, ExtrinsicOptions, FemError, InsertionCriterion, Model, StrengthField,
+};
+use hydrofrac_lubrication::{CellState, Fluid, FrontModel};
+use hydrofrac_ppr::{PprLaw, PprParameters};
+use hydrofrac_topo::generate::GradedRectangle;
+use hydrofrac_topo::{FacetId, FacetKind, TopoError};
+use std::path::Path;
+use thiserror::Error;
+
+/// Errors of building or running a KGD scene.
+#[derive(Debug, Error)]
+pub enum KgdError {
+    /// A bad scene value (names the key).
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The mesh cannot hold the crack the scene will grow (names the key and what is needed).
+    #[error("scene key `{key}` = {value} m cannot hold the crack: needs >= {needed} m ({why})")]
+    MeshTooSmall {
+        /// The mesh key.
+        key: &'static str,
+        /// Its value (m).
+        value: f64,
+        /// The smallest admissible value (m).
+        needed: f64,
+        /// Why.
+        why: &'static str,
+    },
+    /// A scene this builder does not run.
+    #[error("scene key `{key}`: {reason}")]
+    Unsupported {
+        /// The key.
+        key: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+    /// Mesh generation failed.
+    #[error("mesh: {0}")]
+    Mesh(#[from] TopoError),
+    /// The FEM model rejected a setting.
+    #[error("solid: {0}")]
+    Fem(#[from] FemError),
+    /// The FEM adapter failed.
+    #[error("solid adapter: {0}")]
+    FemAdapter(#[from] FemAdapterError),
+    /// The fluid adapter failed.
+    #[error("fluid: {0}")]
+    Fluid(#[from] LubricationAdapterError),
+    /// The coupling cycle failed.
+    #[error("coupling: {0}")]
+    Coupling(#[from] CouplingError),
+    /// The reference solution failed.
+    #[error("reference solution: {0}")]
+    Analytic(#[from] hydrofrac_analytic::AnalyticError),
+    /// The cohesive law rejected its parameters.
+    #[error("cohesive law: {0}")]
+    Cohesive(String),
+}
+
+/// One sample of the scene's history (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    /// Time since injection start (s).
+    pub t: f64,
+    /// Net fluid pressure at the well, p − σ0 (Pa).
+    pub inlet_pressure: f64,
+    /// Opening at the well (m).
+    pub inlet_aperture: f64,
+    /// The compared half-length: the opening profile's tip (m).
+    pub half_length: f64,
+    /// Fluid front (m).
+    pub fluid_front: f64,
+    /// Fully damaged front (m).
+    pub damaged_front: f64,
+    /// Cohesive tip (m).
+    pub cohesive_tip: f64,
+    /// Injected volume ∫Q dt (m²).
+    pub injected: f64,
+    /// Fluid volume in the fracture, fluid's account (m²).
+    pub fracture_volume: f64,
+    /// Opening integral ∫w dx of the solid's faces (m²).
+    pub solid_volume: f64,
+    /// Fluid balance residual (stored − initial − injected − inflow + trapped) ÷ injected.
+    pub balance: f64,
+    /// Kinetic energy (J/m).
+    pub kinetic: f64,
+    /// Strain energy (J/m).
+    pub strain: f64,
+    /// Cohesive dissipation (J/m).
+    pub dissipated: f64,
+    /// External work (J/m).
+    pub external_work: f64,
+    /// Energy balance residual (J/m).
+    pub energy_residual: f64,
+    /// Cohesive elements inserted.
+    pub cohesives: usize,
+}
+
+/// Opening and pressure along the crack at one time.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Profile {
+    /// Time (s).
+    pub t: f64,
+    /// Station x (reference, m).
+    pub x: Vec<f64>,
+    /// Opening (m).
+    pub opening: Vec<f64>,
+    /// Net pressure at the stations (Pa).
+    pub pressure: Vec<f64>,
+}
+
+/// Errors against the reference at one output time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comparison {
+    /// Time (s).
+    pub t: f64,
+    /// Simulated ℓ, w(0), p(0).
+    pub sim: [f64; 3],
+    /// Reference ℓ, w(0), p(0).
+    pub reference: [f64; 3],
+    /// Relative errors.
+    pub error: [f64; 3],
+}
+
+/// What a finished run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Comparisons at the output times in [T/4, min(T, shut-in)].
+    pub comparisons: Vec<Comparison>,
+    /// Least-squares log–log slopes of ℓ, w(0), p(0) over those times.
+    pub slopes: [f64; 3],
+    /// Largest |fluid balance residual| ÷ injected over the run.
+    pub max_balance: f64,
+    /// Largest |solid ∫w − fluid volume| ÷ fluid volume over the compared times.
+    pub max_volume_gap: f64,
+    /// Breakdown: time (s) and net inlet pressure (Pa) at the pressure peak before the crack
+    /// first grew past the well.
+    pub breakdown: (f64, f64),
+    /// Largest kinetic/strain energy ratio over the compared times.
+    pub max_kinetic_ratio: f64,
+    /// ℓ(T)/c_s ÷ T (quasi-static: ≪ 1).
+    pub wave_time_ratio: f64,
+    /// Largest tip speed over the compared times ÷ Rayleigh speed.
+    pub tip_speed_ratio: f64,
+    /// Wall time of the run (s).
+    pub wall_s: f64,
+    /// FEM steps and fluid steps.
+    pub steps: (u64, u64),
+    /// Solid substeps per fluid step (last cycle).
+    pub substeps: u64,
+    /// Bulk elements of the mesh.
+    pub elements: usize,
+    /// Fine element size along the crack (m).
+    pub h: f64,
+}
+
+/// A KGD scene ready to run.
+pub struct KgdScene {
+    /// The scene.
+    pub spec: SceneSpec,
+    /// The universal reference at the scene's K.
+    pub reference: KgdSolution,
+    cycle: CouplingCycle<FemSolid<PprLaw>, LubricationFluid>,
+    sigma0: f64,
+    h: f64,
+    elements: usize,
+    /// The history (one sample per fluid step, thinned to at most ~2000).
+    pub history: Vec<Sample>,
+    /// The profiles at the output times.
+    pub profiles: Vec<Profile>,
+    vtk: Vec<(f64, VtkSnapshot)>,
+    fluid_steps: u64,
+    last_sub: u64,
+    wall_s: f64,
+}
+
+#[derive(Debug, Clone)]
+struct VtkSnapshot {
+    points: Vec<[f64; 2]>,
+    triangles: Vec<[u32; 3]>,
+    lines: Vec<[u32; 2]>,
+    displacement: Vec<[f64; 2]>,
+    syy: Vec<f64>,
+}
+
+impl KgdScene {
+    /// Builds the scene (mesh, solid, fluid, reference). Errors name the offending key.
+    pub fn new(spec: &SceneSpec) -> Result<Self, KgdError> {
+        spec.validate()?;
+        if spec.fluid.model != FluidKind::Lubrication {
+            return Err(KgdError::Unsupported {
+                key: "fluid.model",
+                reason: "this builder runs the lubrication fluid only",
+            });
+        }
+        let s = &spec.solid;
+        let e_prime = spec.plane_strain_modulus();
+        let k_ic = spec.fracture_toughness();
+        let q0 = spec.injection.rate;
+        let params = KgdParams::new(
+            s.young_modulus,
+            s.poisson_ratio,
+            spec.fluid.viscosity,
+            k_ic,
+            q0,
+        )?;
+        let reference = KgdSolution::new(params)?;
+        // the crack must fit: the longest it gets is ℓ at shut-in, or the arrest length after
+        let t_end = spec.run.end_time;
+        let t_inj = spec.injection.shut_in_time.min(t_end);
+        if t_inj <= 0.0 {
+            return Err(KgdError::Unsupported {
+                key: "injection.shut_in_time",
+                reason: "no injection before shut-in and no initial crack to drive: nothing to run",
+            });
+        }
+        let mut l_max = reference.length(t_inj)?;
+        if spec.injection.shut_in_time < t_end {
+            let arrest = shut_in_arrest(q0 * t_inj, e_prime, k_ic)?;
+            l_max = l_max.max(arrest.length);
+        }
+        let needed = 1.15 * l_max;
+        if spec.mesh.fine_half_length < needed {
+            return Err(KgdError::MeshTooSmall {
+                key: "mesh.fine_half_length",
+                value: spec.mesh.fine_half_length,
+                needed,
+                why: "the fine, fracturable zone must exceed the largest half-length by 15 %",
+            });
+        }
+        for (key, value) in [
+            ("mesh.width", spec.mesh.width),
+            ("mesh.height", spec.mesh.height),
+        ] {
+            if value < 10.0 * l_max {
+                return Err(KgdError::MeshTooSmall {
+                    key,
+                    value,
+                    needed: 10.0 * l_max,
+                    why: "the domain must be >= 10 times the largest half-length",
+                });
+            }
+        }
+        let mesh = GradedRectangle {
+            width: spec.mesh.width,
+            height: spec.mesh.height,
+            h_fine: spec.mesh.h_fine,
+            fine_half_length: spec.mesh.fine_half_length,
+            fine_half_height: spec.mesh.fine_half_height,
+            grading: spec.mesh.grading,
+        }
+        .build()?;
+        let crack_line: Vec<FacetId> = mesh
+            .facet_set("crack_line")
+            .map(|s| s.to_vec())
+            .unwrap_or_default();
+        let coords = mesh.coordinates().to_vec();
+        let mid_x = |f: FacetId| {
+            let [a, b] = mesh.facet_nodes(f);
+            0.5 * (coords[a as usize][0] + coords[b as usize][0])
+        };
+        let h = crack_line
+            .first()
+            .map(|&f| mesh.facet_length(f))
+            .unwrap_or(spec.mesh.h_fine);
+        let well: Vec<FacetId> = crack_line
+            .iter()
+            .copied()
+            .filter(|&f| mid_x(f).abs() < spec.injection.well_half_length)
+            .collect();
+        if well.len() < 2 {
+            return Err(KgdError::MeshTooSmall {
+                key: "injection.well_half_length",
+                value: spec.injection.well_half_length,
+                needed: 0.5 * h,
+                why: "the well slot must contain at least one crack-line facet per side",
+            });
+        }
+        let well_node = (0..mesh.num_nodes() as u32)
+            .find(|&n| {
+                let c = coords[n as usize];
+                c[0].abs() < 1e-9 * h && c[1].abs() < 1e-9 * h
+            })
+            .ok_or(KgdError::Unsupported {
+                key: "mesh",
+                reason: "no mesh node at the well (x = 0, y = 0)",
+            })?;
+        let fracturable: Vec<FacetId> = crack_line
+            .iter()
+            .copied()
+            .filter(|f| !well.contains(f))
+            .collect();
+        let others: Vec<FacetId> = (0..mesh.num_facets() as FacetId)
+            .filter(|&f| mesh.facet_kind(f) == FacetKind::Interior && !crack_line.contains(&f))
+            .collect();
+        let elements = mesh.num_elements();
+        let material = hydrofrac_fem::ElasticMaterial::plane_strain(
+            s.young_modulus,
+            s.poisson_ratio,
+            s.density * s.mass_scaling,
+        )?;
+        let c = &spec.cohesive;
+        let law = PprLaw::new(PprParameters::extrinsic(
+            c.fracture_energy,
+            c.fracture_energy,
+            c.strength,
+            c.strength,
+            c.shape,
+            c.shape,
+        ))
+        .map_err(|e| KgdError::Cohesive(e.to_string()))?;
+        let mut model = Model::new(mesh, material, law)?;
+        let sigma0 = s.confining_stress;
+        if sigma0 > 0.0 {
+            model.set_initial_stress([-sigma0, -sigma0, 0.0])?;
+        }
+        for set in ["left", "right", "top", "bottom"] {
+            model.constrain_node_set(set, Dof::X, Constraint::Fixed)?;
+            model.constrain_node_set(set, Dof::Y, Constraint::Fixed)?;
+        }
+        model.set_facets_may_fracture(&others, false)?;
+        model.set_facets_may_fracture(&fracturable, true)?;
+        model.cut_facets(&well)?;
+        model.set_mass_damping(spec.numerics.mass_damping)?;
+        model.set_safety_factor(spec.numerics.fem_safety)?;
+        // pre-pressurised, open well in static equilibrium
+        let p_w = spec.numerics.well_prepressure * c.strength;
+        let crack_now: Vec<FacetId> = model.mesh().fractured_facets().to_vec();
+        if p_w > 0.0 {
+            let list: Vec<(FacetId, f64)> = crack_now.iter().map(|&f| (f, p_w + sigma0)).collect();
+            model.set_facet_pressures(&list)?;
+            let u = model.static_solve()?;
+            let v = vec![0.0; u.len()];
+            model.set_state(&u, &v)?;
+        }
+        model.enable_extrinsic(ExtrinsicOptions {
+            criterion: InsertionCriterion::Separate,
+            check_every: spec.numerics.insertion_check_every,
+            strengths: StrengthField::Uniform,
+        })?;
+        let solid = FemSolid::new(model, well_node, spec.numerics.step_refresh)?;
+        let dt_solid = solid.stable_time_step();
+        let fluid = Fluid::new(spec.fluid.viscosity, spec.fluid.compressibility, sigma0)
+            .map_err(|e| KgdError::Fluid(e.into()))?;
+        let max_step = spec.numerics.fluid_step_ratio * dt_solid;
+        let front = if spec.numerics.fluid_lag {
+            FrontModel::Lag {
+                cavitation_pressure: spec.numerics.cavitation_pressure,
+            }
+        } else {
+            FrontModel::ZeroLag
+        };
+        let fluid =
+            LubricationFluid::new(fluid, front, max_step, false)?.fill_initial_crack(p_w + sigma0);
+        let schedule = if spec.injection.shut_in_time < t_end {
+            InjectionSchedule::constant_then_shut_in(q0, spec.injection.shut_in_time)?
+        } else {
+            InjectionSchedule::constant(q0)?
+        };
+        let cfg = CycleConfig {
+            max_step,
+            schedule,
+            pressure_reference: PressureReference::Absolute,
+            load_interpolation: LoadInterpolation::Hold,
+        };
+        let cycle = CouplingCycle::new(solid, fluid, cfg)?;
+        Ok(Self {
+            spec: spec.clone(),
+            reference,
+            cycle,
+            sigma0,
+            h,
+            elements,
+            history: vec![],
+            profiles: vec![],
+            vtk: vec![],
+            fluid_steps: 0,
+            last_sub: 0,
+            wall_s: 0.0,
+        })
+    }
+
+    /// The solid alone (e.g. to drive it with prescribed pressures).
+    pub fn into_solid(self) -> FemSolid<PprLaw> {
+        self.cycle.solid
+    }
+
+    /// Fine element size along the crack (m).
+    pub fn element_size(&self) -> f64 {
+        self.h
+    }
+    /// Number of bulk elements.
+    pub fn elements(&self) -> usize {
+        self.elements
+    }
+    /// The coupling cycle.
+    pub fn cycle(&self) -> &CouplingCycle<FemSolid<PprLaw>, LubricationFluid> {
+        &self.cycle
+    }
+
+    /// Measures the current state.
+    pub fn sample(&self) -> (Sample, Profile) {
+        let solid = &self.cycle.solid;
+        let b = solid.boundary();
+        let mut smp = Sample {
+            t: self.cycle.time(),
+            injected: self.cycle.injected(),
+            ..Sample::default()
+        };
+        let model = solid.model();
+        let e = model.energies();
+        smp.kinetic = e.kinetic;
+        smp.strain = e.strain;
+        smp.dissipated = e.cohesive_dissipated;
+        smp.external_work = e.external_work;
+        smp.energy_residual = e.residual;
+        smp.cohesives = model.mesh().num_cohesives();
+        let mut prof = Profile {
+            t: smp.t,
+            ..Profile::default()
+        };
+        let (Some(c), Some(ws), Some(sv)) = (
+            b.cracks.first(),
+            solid.well_station(),
+            self.cycle.fluid.solver(),
+        ) else {
+            return (smp, prof);
+        };
+        let x0 = model.mesh().coordinates();
+        let m = c.upper.len();
+        let xs: Vec<f64> = c.upper.node_ids.iter().map(|&n| x0[n][0]).collect();
+        // opening along the path's left normal, ±y (the path runs along ±x)
+        let dir = if xs[m - 1] >= xs[0] { 1.0 } else { -1.0 };
+        let w: Vec<f64> = (0..m)
+            .map(|k| dir * (c.upper.positions[k][1] - c.lower.positions[k][1]))
+            .collect();
+        // the fluid's stations may lag the solid's by the facets inserted since its last step:
+        // place them by arc length from the well (the path is straight and fixed, y = 0)
+        let ps = sv.station_pressures();
+        let st = &sv.config().stations;
+        let kw = match sv.config().well {
+            hydrofrac_lubrication::Well::Station(k) => k,
+            _ => 0,
+        };
+        let rel: Vec<f64> = st.iter().map(|s| s - st[kw]).collect();
+        let p: Vec<f64> = xs
+            .iter()
+            .map(|&x| {
+                let d = x - xs[ws];
+                match rel.iter().position(|&r| r >= d - 1e-12 * self.h) {
+                    Some(0) if (rel[0] - d).abs() > 1e-9 * self.h => f64::NAN,
+                    Some(i) if (rel[i] - d).abs() <= 1e-9 * self.h => ps[i] - self.sigma0,
+                    Some(i) => {
+                        let th = (d - rel[i - 1]) / (rel[i] - rel[i - 1]);
+                        ps[i - 1] + th * (ps[i] - ps[i - 1]) - self.sigma0
+                    }
+                    None => f64::NAN,
+                }
+            })
+            .collect();
+        smp.inlet_aperture = w[ws];
+        smp.inlet_pressure = ps[kw] - self.sigma0;
+        // the two wings: stations ws → 0 and ws → m−1
+        let wings: [Vec<usize>; 2] = [(0..=ws).rev().collect(), (ws..m).collect()];
+        let w_min = 0.02 * w[ws].max(0.0);
+        let mut tip = [0.0; 2];
+        let mut coh = [0.0; 2];
+        let mut dmg = [0.0; 2];
+        let mesh = model.mesh();
+        let facets = solid.crack_facets();
+        for (side, idx) in wings.iter().enumerate() {
+            let last = *idx.last().unwrap_or(&ws);
+            coh[side] = (xs[last] - xs[ws]).abs();
+            // opening tip: the two outermost stations with w ≥ 2 % w(0)
+            let open: Vec<usize> = idx.iter().copied().filter(|&k| w[k] >= w_min).collect();
+            let mut t = 0.0;
+            if let Some(&k1) = open.last() {
+                let pos = open.len() - 1;
+                t = (xs[k1] - xs[ws]).abs();
+                if pos >= 1 {
+                    let k0 = open[pos - 1];
+                    let (x0a, x1a) = ((xs[k0] - xs[ws]).abs(), (xs[k1] - xs[ws]).abs());
+                    let (a, bb) = (w[k0].powf(1.5), w[k1].powf(1.5));
+                    if a > bb {
+                        let z = x1a + bb * (x1a - x0a) / (a - bb);
+                        // the zero lies in the next element at most (the next station is < w_min)
+                        let next = idx
+                            .iter()
+                            .position(|&k| k == k1)
+                            .and_then(|i| idx.get(i + 1))
+                            .map(|&k| (xs[k] - xs[ws]).abs())
+                            .unwrap_or(x1a);
+                        t = z.min(next).max(x1a);
+                    }
+                }
+            }
+            tip[side] = t;
+            // damaged front: outermost facet cut or fully failed
+            for pair in idx.windows(2) {
+                let seg = pair[0].min(pair[1]);
+                let f = facets[seg];
+                let failed = match mesh.facet_kind(f) {
+                    FacetKind::Cut => true,
+                    FacetKind::Cohesive(cid) => model
+                        .cohesive_states(cid as usize)
+                        .is_some_and(|st| st.iter().all(|s| s.is_failed())),
+                    _ => false,
+                };
+                if failed {
+                    dmg[side] = (xs[pair[1]] - xs[ws]).abs();
+                }
+            }
+        }
+        // fluid front from the solver's arc lengths
+        let (f0, f1) = sv.fronts();
+        let ff = [
+            f0.map(|s| st[kw] - s).unwrap_or(0.0),
+            f1.map(|s| s - st[kw]).unwrap_or(0.0),
+        ];
+        smp.half_length = 0.5 * (tip[0] + tip[1]);
+        smp.cohesive_tip = 0.5 * (coh[0] + coh[1]);
+        smp.damaged_front = 0.5 * (dmg[0] + dmg[1]);
+        smp.fluid_front = 0.5 * (ff[0] + ff[1]);
+        let bal = sv.balance();
+        smp.fracture_volume = bal.fracture_volume;
+        smp.balance = if bal.injected > 0.0 {
+            (bal.stored + bal.trapped - bal.initial - bal.injected - bal.boundary_inflow)
+                / bal.injected
+        } else {
+            0.0
+        };
+        let mut vol = 0.0;
+        for k in 0..m - 1 {
+            vol += 0.5 * (w[k] + w[k + 1]) * (xs[k + 1] - xs[k]).abs();
+        }
+        smp.solid_volume = vol;
+        let _ = sv
+            .cell_states()
+            .iter()
+            .filter(|s| **s == CellState::Wet)
+            .count();
+        prof.x = xs;
+        prof.opening = w;
+        prof.pressure = p;
+        (smp, prof)
+    }
+
+    fn snapshot(&self) -> VtkSnapshot {
+        let model = self.cycle.solid.model();
+        let mesh = model.mesh();
+        let u = model.displacement();
+        let stresses = model.element_stresses();
+        let lines: Vec<[u32; 2]> = mesh
+            .cohesives()
+            .iter()
+            .map(|c| [c.minus[0], c.minus[1]])
+            .collect();
+        let mut syy: Vec<f64> = stresses.iter().map(|s| s[1]).collect();
+        syy.extend(std::iter::repeat_n(0.0, lines.len()));
+        VtkSnapshot {
+            points: mesh.coordinates().to_vec(),
+            triangles: mesh.elements().to_vec(),
+            lines,
+            displacement: (0..model.num_nodes())
+                .map(|n| [u[2 * n], u[2 * n + 1]])
+                .collect(),
+            syy,
+        }
+    }
+
+    /// Runs to `run.end_time`, calling `progress(t)` after every fluid step; keeps the history,
+    /// the profiles and VTK snapshots at the output times.
+    pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Result<Summary, KgdError> {
+        let start = std::time::Instant::now();
+        let t_end = self.spec.run.end_time;
+        let n_out = self.spec.run.outputs;
+        let outs: Vec<f64> = (1..=n_out)
+            .map(|i| t_end * i as f64 / n_out as f64)
+            .collect();
+        let mut next_out = 0;
+        let hist_dt = t_end / 2000.0;
+        let mut next_hist = 0.0;
+        let (s0, _) = self.sample();
+        self.history.push(s0);
+        while self.cycle.time() < t_end * (1.0 - 1e-12) {
+            let r = self.cycle.step()?;
+            self.fluid_steps += 1;
+            if let Subcycling::Solid(n) = r.subcycling {
+                self.last_sub = n;
+            }
+            let t = self.cycle.time();
+            let out_now = next_out < outs.len() && t >= outs[next_out] * (1.0 - 1e-12);
+            if t >= next_hist || out_now {
+                let (smp, prof) = self.sample();
+                if !(smp.inlet_pressure.is_finite() && smp.inlet_aperture.is_finite()) {
+                    return Err(KgdError::Fem(FemError::NonFiniteState {
+                        step: self.cycle.solid.model().steps(),
+                        time: t,
+                    }));
+                }
+                self.history.push(smp);
+                next_hist = t + hist_dt;
+                if out_now {
+                    self.profiles.push(prof);
+                    self.vtk.push((t, self.snapshot()));
+                    while next_out < outs.len() && t >= outs[next_out] * (1.0 - 1e-12) {
+                        next_out += 1;
+                    }
+                }
+            }
+            progress(t);
+        }
+        self.wall_s = start.elapsed().as_secs_f64();
+        self.summary()
+    }
+
+    /// The comparison with the universal solution and the checks, from the recorded history.
+    pub fn summary(&self) -> Result<Summary, KgdError> {
+        let t_end = self.spec.run.end_time;
+        let t_cmp_end = t_end.min(self.spec.injection.shut_in_time);
+        let prof_times: Vec<f64> = self.profiles.iter().map(|p| p.t).collect();
+        let mut comparisons = vec![];
+        for &tp in &prof_times {
+            if tp < 0.25 * t_end * (1.0 - 1e-9) || tp > t_cmp_end * (1.0 + 1e-9) {
+                continue;
+            }
+            let Some(s) = self.history.iter().find(|s| s.t == tp) else {
+                continue;
+            };
+            let r = self.reference.inlet(s.t)?;
+            let sim = [s.half_length, s.inlet_aperture, s.inlet_pressure];
+            let reference = [r.length, r.opening, r.pressure];
+            let error = [0, 1, 2].map(|i| relative_error(sim[i], reference[i]));
+            comparisons.push(Comparison {
+                t: s.t,
+                sim,
+                reference,
+                error,
+            });
+        }
+        let ts: Vec<f64> = comparisons.iter().map(|c| c.t).collect();
+        let slope = |i: usize| {
+            let y: Vec<f64> = comparisons.iter().map(|c| c.sim[i]).collect();
+            log_log_slope(&ts, &y).unwrap_or(f64::NAN)
+        };
+        let slopes = [slope(0), slope(1), slope(2)];
+        let max_balance = self
+            .history
+            .iter()
+            .map(|s| s.balance.abs())
+            .fold(0.0, f64::max);
+        let max_volume_gap = self
+            .history
+            .iter()
+            .filter(|s| ts.contains(&s.t))
+            .map(|s| ((s.solid_volume - s.fracture_volume) / s.fracture_volume).abs())
+            .fold(0.0, f64::max);
+        // breakdown: pressure peak before the first cohesive element opened beyond the well
+        let first_growth = self
+            .history
+            .iter()
+            .position(|s| s.cohesives > 0 && s.cohesive_tip > s.damaged_front + 0.5 * self.h)
+            .unwrap_or(self.history.len());
+        let bd = self.history[..(first_growth + 20).min(self.history.len())]
+            .iter()
+            .fold((0.0, f64::MIN), |a, s| {
+                if s.inlet_pressure > a.1 {
+                    (s.t, s.inlet_pressure)
+                } else {
+                    a
+                }
+            });
+        let max_kinetic_ratio = self
+            .history
+            .iter()
+            .filter(|s| s.t >= 0.25 * t_end && s.strain > 0.0)
+            .map(|s| s.kinetic / s.strain)
+            .fold(0.0, f64::max);
+        let mat = self.cycle.solid.model().material();
+        let cs = mat.s_wave_speed();
+        let nu = mat.poisson();
+        let c_r = cs * (0.862 + 1.14 * nu) / (1.0 + nu);
+        let l_end = self.history.last().map(|s| s.half_length).unwrap_or(0.0);
+        let wave_time_ratio = l_end / cs / t_end;
+        let mut tip_speed: f64 = 0.0;
+        let late: Vec<&Sample> = self
+            .history
+            .iter()
+            .filter(|s| s.t >= 0.25 * t_end)
+            .collect();
+        for pair in late.windows(40).step_by(40) {
+            let (a, b) = (pair[0], pair[pair.len() - 1]);
+            if b.t > a.t {
+                tip_speed = tip_speed.max((b.cohesive_tip - a.cohesive_tip) / (b.t - a.t));
+            }
+        }
+        Ok(Summary {
+            comparisons,
+            slopes,
+            max_balance,
+            max_volume_gap,
+            breakdown: bd,
+            max_kinetic_ratio,
+            wave_time_ratio,
+            tip_speed_ratio: tip_speed / c_r,
+            wall_s: self.wall_s,
+            steps: (self.cycle.solid.model().steps(), self.fluid_steps),
+            substeps: self.last_sub,
+            elements: self.elements,
+            h: self.h,
+        })
+    }
+
+    /// Writes `scene.toml`, `history.csv`, `profiles.csv`, VTK files and SVG plots to `dir`.
+    pub fn write_outputs(&self, dir: &Path, summary: &Summary) -> Result<(), KgdError> {
+        std::fs::create_dir_all(dir).map_err(|source| SceneError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let k = self.spec.dimensionless_toughness();
+        let derived = format!(
+            "\n# derived\n# K = {k:.4}\n# cohesive length E'G_c/sigma_c^2 = {:.4e} m\n# fine element h = {:.4e} m, {} bulk elements\n# density used = {:.4e} kg/m3 (mass scaling {})\n# FEM steps {}, fluid steps {}, solid substeps per fluid step {}\n",
+            self.spec.cohesive_length(),
+            self.h,
+            self.elements,
+            self.spec.solid.density * self.spec.solid.mass_scaling,
+            self.spec.solid.mass_scaling,
+            summary.steps.0,
+            summary.steps.1,
+            summary.substeps
+        );
+        write_text(
+            &dir.join("scene.toml"),
+            &(self.spec.to_toml_string() + &derived),
+        )?;
+        let mut h = CsvTable::new([
+            "t_s",
+            "inlet_pressure_pa",
+            "inlet_aperture_m",
+            "half_length_m",
+            "fluid_front_m",
+            "damaged_front_m",
+            "cohesive_tip_m",
+            "injected_volume_m2",
+            "fracture_volume_m2",
+            "solid_volume_m2",
+            "fluid_balance_rel",
+            "kinetic_j",
+            "strain_j",
+            "cohesive_dissipated_j",
+            "external_work_j",
+            "energy_residual_j",
+            "cohesive_elements",
+            "ref_half_length_m",
+            "ref_inlet_aperture_m",
+            "ref_inlet_pressure_pa",
+        ]);
+        for s in &self.history {
+            let r = if s.t > 0.0 {
+                let r = self.reference.inlet(s.t)?;
+                [r.length, r.opening, r.pressure]
+            } else {
+                [0.0; 3]
+            };
+            h.push(vec![
+                s.t,
+                s.inlet_pressure,
+                s.inlet_aperture,
+                s.half_length,
+                s.fluid_front,
+                s.damaged_front,
+                s.cohesive_tip,
+                s.injected,
+                s.fracture_volume,
+                s.solid_volume,
+                s.balance,
+                s.kinetic,
+                s.strain,
+                s.dissipated,
+                s.external_work,
+                s.energy_residual,
+                s.cohesives as f64,
+                r[0],
+                r[1],
+                r[2],
+            ])?;
+        }
+        h.write(&dir.join("history.csv"))?;
+        let mut p = CsvTable::new([
+            "t_s",
+            "x_m",
+            "opening_m",
+            "pressure_pa",
+            "ref_opening_m",
+            "ref_pressure_pa",
+        ]);
+        for pr in &self.profiles {
+            let l = self.reference.length(pr.t)?;
+            for i in 0..pr.x.len() {
+                let x = pr.x[i];
+                let wr = self.reference.opening(x, pr.t)?;
+                let prf = if x.abs() < 0.999 * l {
+                    self.reference.pressure(x, pr.t)?
+                } else {
+                    f64::NAN
+                };
+                p.push(vec![pr.t, x, pr.opening[i], pr.pressure[i], wr, prf])?;
+            }
+        }
+        p.write(&dir.join("profiles.csv"))?;
+        for (i, (t, v)) in self.vtk.iter().enumerate() {
+            write_vtk(
+                &dir.join(format!("state_{i:03}.vtk")),
+                &v.points,
+                &v.triangles,
+                &v.lines,
+                &[
+                    VtkField::PointVector("displacement", &v.displacement),
+                    VtkField::CellScalar("stress_yy", &v.syy),
+                ],
+            )?;
+            let _ = t;
+        }
+        self.write_plots(dir)?;
+        Ok(())
+    }
+
+    /// SVG plots laid out like the seed's Fig. 2–3: inlet pressure, inlet aperture and
+    /// half-length against time, opening and pressure profiles; universal solution as lines.
+    pub fn write_plots(&self, dir: &Path) -> Result<(), KgdError> {
+        let t_end = self.spec.run.end_time;
+        let t_ref: Vec<f64> = (1..=200).map(|i| t_end * i as f64 / 200.0).collect();
+        let hist = |f: fn(&Sample) -> f64, scale: f64| -> Vec<(f64, f64)> {
+            self.history
+                .iter()
+                .step_by((self.history.len() / 300).max(1))
+                .map(|s| (s.t, f(s) * scale))
+                .collect()
+        };
+        let refs = |i: usize, scale: f64| -> Result<Vec<(f64, f64)>, KgdError> {
+            let t_inj = self.spec.injection.shut_in_time;
+            let mut v = vec![];
+            for &t in t_ref.iter().filter(|&&t| t <= t_inj) {
+                let r = self.reference.inlet(t)?;
+                v.push((t, [r.length, r.opening, r.pressure][i] * scale));
+            }
+            Ok(v)
+        };
+        let series = |label: &str, points: Vec<(f64, f64)>, style| Series {
+            label: label.into(),
+            points,
+            style,
+        };
+        let name = &self.spec.name;
+        let plots = [
+            (
+                "pressure",
+                "inlet net pressure p(0) [Pa]",
+                vec![
+                    series(
+                        "simulation",
+                        hist(|s| s.inlet_pressure, 1.0),
+                        SeriesStyle::Points,
+                    ),
+                    series("universal KGD", refs(2, 1.0)?, SeriesStyle::Line),
+                ],
+            ),
+            (
+                "aperture",
+                "inlet aperture w(0) [mm]",
+                vec![
+                    series(
+                        "simulation",
+                        hist(|s| s.inlet_aperture, 1e3),
+                        SeriesStyle::Points,
+                    ),
+                    series("universal KGD", refs(1, 1e3)?, SeriesStyle::Line),
+                ],
+            ),
+            (
+                "length",
+                "half-length [mm]",
+                vec![
+                    series(
+                        "opening tip (compared)",
+                        hist(|s| s.half_length, 1e3),
+                        SeriesStyle::Points,
+                    ),
+                    series(
+                        "cohesive tip",
+                        hist(|s| s.cohesive_tip, 1e3),
+                        SeriesStyle::Points,
+                    ),
+                    series(
+                        "fully damaged front",
+                        hist(|s| s.damaged_front, 1e3),
+                        SeriesStyle::Points,
+                    ),
+                    series("universal KGD", refs(0, 1e3)?, SeriesStyle::Line),
+                ],
+            ),
+        ];
+        for (file, ylabel, s) in plots {
+            LinePlot {
+                title: format!("{name}: {file}"),
+                x_label: "t [s]".into(),
+                y_label: ylabel.into(),
+                log_log: false,
+                series: s,
+            }
+            .write_svg(&dir.join(format!("{file}.svg")))?;
+        }
+        // profiles at up to four times
+        let pick: Vec<&Profile> = {
+            let n = self.profiles.len();
+            let idx = [n / 4, n / 2, 3 * n / 4, n.saturating_sub(1)];
+            let mut v: Vec<&Profile> = vec![];
+            for i in idx {
+                if let Some(p) = self.profiles.get(i)
+                    && !v.iter().any(|q| q.t == p.t)
+                {
+                    v.push(p);
+                }
+            }
+            v
+        };
+        let mut ws = vec![];
+        let mut ps = vec![];
+        for pr in &pick {
+            let mut order: Vec<usize> = (0..pr.x.len()).collect();
+            order.sort_by(|a, b| pr.x[*a].total_cmp(&pr.x[*b]));
+            ws.push(series(
+                &format!("t = {:.3} s", pr.t),
+                order
+                    .iter()
+                    .map(|&i| (pr.x[i] * 1e3, pr.opening[i] * 1e3))
+                    .collect(),
+                SeriesStyle::Points,
+            ));
+            ps.push(series(
+                &format!("t = {:.3} s", pr.t),
+                order
+                    .iter()
+                    .filter(|&&i| pr.pressure[i].is_finite())
+                    .map(|&i| (pr.x[i] * 1e3, pr.pressure[i]))
+                    .collect(),
+                SeriesStyle::Points,
+            ));
+            let l = self.reference.length(pr.t)?;
+            let mut rw = vec![];
+            let mut rp = vec![];
+            for j in 0..=200 {
+                let x = -l + 2.0 * l * j as f64 / 200.0;
+                rw.push((x * 1e3, self.reference.opening(x, pr.t)? * 1e3));
+                if x.abs() < 0.98 * l {
+                    rp.push((x * 1e3, self.reference.pressure(x, pr.t)?));
+                }
+            }
+            ws.push(series(
+                &format!("universal, t = {:.3} s", pr.t),
+                rw,
+                SeriesStyle::Line,
+            ));
+            ps.push(series(
+                &format!("universal, t = {:.3} s", pr.t),
+                rp,
+                SeriesStyle::Line,
+            ));
+        }
+        if !pick.is_empty() {
+            LinePlot {
+                title: format!("{name}: opening profiles"),
+                x_label: "x [mm]".into(),
+                y_label: "opening w [mm]".into(),
+                log_log: false,
+                series: ws,
+            }
+            .write_svg(&dir.join("opening_profiles.svg"))?;
+            LinePlot {
+                title: format!("{name}: pressure profiles"),
+                x_label: "x [mm]".into(),
+                y_label: "net pressure [Pa]".into(),
+                log_log: false,
+                series: ps,
+            }
+            .write_svg(&dir.join("pressure_profiles.svg"))?;
+        }
+        Ok(())
+    }
+}
+
+/// Formats the comparison table of a summary (Markdown).
+pub fn summary_table(s: &Summary) -> String {
+    let mut out = String::from(
+        "| t [s] | ℓ [mm] | ℓ_ref | err ℓ | w0 [mm] | w0_ref | err w0 | p0 [Pa] | p0_ref | err p0 |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in &s.comparisons {
+        out.push_str(&format!(
+            "| {:.3} | {:.2} | {:.2} | {:+.2} % | {:.3} | {:.3} | {:+.2} % | {:.0} | {:.0} | {:+.2} % |\n",
+            c.t,
+            c.sim[0] * 1e3,
+            c.reference[0] * 1e3,
+            100.0 * c.error[0],
+            c.sim[1] * 1e3,
+            c.reference[1] * 1e3,
+            100.0 * c.error[1],
+            c.sim[2],
+            c.reference[2],
+            100.0 * c.error[2]
+        ));
+    }
+    out.push_str(&format!(
+        "\nslopes: ℓ {:.4} (2/3), w0 {:.4} (1/3), p0 {:.4} (−1/3); max fluid balance {:.2e}; max |∫w − V_fluid|/V {:.2e}\n\
+         breakdown t = {:.4} s, p = {:.0} Pa; max kinetic/strain {:.2e}; ℓ/c_s ÷ T {:.2e}; tip speed/c_R {:.2e}\n\
+         h = {:.3e} m, {} elements, FEM steps {}, fluid steps {}, substeps {}; wall {:.1} s\n",
+        s.slopes[0],
+        s.slopes[1],
+        s.slopes[2],
+        s.max_balance,
+        s.max_volume_gap,
+        s.breakdown.0,
+        s.breakdown.1,
+        s.max_kinetic_ratio,
+        s.wave_time_ratio,
+        s.tip_speed_ratio,
+        s.h,
+        s.elements,
+        s.steps.0,
+        s.steps.1,
+        s.substeps,
+        s.wall_s
+    ));
+    out
+}

@@ -1,0 +1,98 @@
+//! KGD scene builder: typed errors for bad input and thread-count independence.
+//!
+//! The full validation against the universal solution is not in this file yet: the coupled
+//! zero-lag run is unstable after breakdown (see docs/validation/scenes.md), so no test here
+//! claims agreement with the reference.
+
+use hydrofrac::SceneError;
+use hydrofrac::kgd::{KgdError, KgdScene};
+use hydrofrac::scene::SceneSpec;
+
+fn scene_a() -> SceneSpec {
+    SceneSpec::from_toml_str(include_str!("../scenes/scene_a.toml")).unwrap()
+}
+
+#[test]
+fn negative_viscosity_names_its_key() {
+    let mut s = scene_a();
+    s.fluid.viscosity = -1.0;
+    match KgdScene::new(&s) {
+        Err(KgdError::Scene(SceneError::Parameter { key, .. })) => {
+            assert_eq!(key, "fluid.viscosity")
+        }
+        other => panic!("expected a fluid.viscosity error, got {:?}", other.err()),
+    }
+}
+
+#[test]
+fn zero_rate_without_initial_crack_is_rejected() {
+    let mut s = scene_a();
+    s.injection.rate = 0.0;
+    match KgdScene::new(&s) {
+        Err(KgdError::Scene(SceneError::Parameter { key, .. })) => {
+            assert_eq!(key, "injection.rate")
+        }
+        other => panic!("expected an injection.rate error, got {:?}", other.err()),
+    }
+    let mut s = scene_a();
+    s.injection.shut_in_time = 0.0;
+    assert!(matches!(
+        KgdScene::new(&s),
+        Err(KgdError::Unsupported {
+            key: "injection.shut_in_time",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn mesh_that_cannot_hold_the_crack_is_rejected() {
+    // ℓ(T) = 99.3 mm for scene A: a 50 mm fracturable zone cannot hold it
+    let mut s = scene_a();
+    s.mesh.fine_half_length = 0.05;
+    match KgdScene::new(&s) {
+        Err(KgdError::MeshTooSmall { key, needed, .. }) => {
+            assert_eq!(key, "mesh.fine_half_length");
+            assert!(needed > 0.099 && needed < 0.13, "needed = {needed}");
+        }
+        other => panic!("expected MeshTooSmall, got {:?}", other.err()),
+    }
+    let mut s = scene_a();
+    s.mesh.width = 0.5; // < 10 ℓ(T)
+    assert!(matches!(
+        KgdScene::new(&s),
+        Err(KgdError::MeshTooSmall {
+            key: "mesh.width",
+            ..
+        })
+    ));
+}
+
+fn short_run() -> Vec<(f64, f64, f64)> {
+    let mut s = scene_a();
+    s.run.end_time = 0.01;
+    s.run.outputs = 2;
+    let mut scene = KgdScene::new(&s).unwrap();
+    scene.run(|_| {}).unwrap();
+    scene
+        .history
+        .iter()
+        .map(|h| (h.t, h.inlet_pressure, h.inlet_aperture))
+        .collect()
+}
+
+#[test]
+fn one_and_two_threads_give_identical_histories() {
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let a = one.install(short_run);
+    let b = two.install(short_run);
+    assert!(a.len() > 10);
+    assert_eq!(a, b, "histories must agree bit for bit");
+}
