@@ -15,13 +15,15 @@
 //! [`FaceLoads`] holds one traction vector (Pa, on the solid) per face segment.
 //!
 //! ## Adapters (cargo features)
-//! * `lubrication`: [`lubrication::LubricationFluid`] makes the cubic-law fluid of
+//! * `lubrication`: `lubrication::LubricationFluid` makes the cubic-law fluid of
 //!   hydrofrac-lubrication a [`FluidModel`] (one crack: the one holding the well).
-//! * `fem`: [`fem::FemSolid`] makes the explicit FEM of hydrofrac-fem a [`SolidModel`]: the
+//! * `fem`: `fem::FemSolid` makes the explicit FEM of hydrofrac-fem a [`SolidModel`]: the
 //!   crack holding the well from topo's `cracks()` as paired face polylines with inverse lumped
 //!   masses, facet pressures back, and a free-motion prediction of the faces over the coming
 //!   fluid step ([`SolidModel::predicted_boundary`]).
-//! * `lbm`: the lattice-Boltzmann adapter (issue 9).
+//! * `lbm`: `lattice::LatticeFluid` makes the D2Q9 lattice-Boltzmann fluid of hydrofrac-lbm a
+//!   [`FluidModel`]: the two crack faces as separate solid objects of a band-limited lattice,
+//!   with up-front cost and Mach/δp limit checks and force/moment transfer checks.
 //!
 //! ## Example: a spring-mass "solid" and a fluid reservoir
 //!
