@@ -16,8 +16,10 @@
 //!   extrinsically: the PPR law (α = β = `cohesive.shape`, φn = φt = G_c, σmax = τmax = σ_c) is
 //!   inserted where the facet traction reaches σ_c (seed criterion: t_n ≥ σ_c or |t_s| ≥ τ_c).
 //! * **Fluid**: [`LubricationFluid`] on the crack holding the well (zero lag), Q0 split into the
-//!   two wings at the well station, with the explicit solid's compliance; the solid subcycles
-//!   (the fluid step is `numerics.fluid_step_ratio` FEM steps) and hands the fluid its
+//!   two wings at the well station, with the explicit solid's compliance. Default
+//!   (`numerics.lockstep`): one fluid solve per FEM step with central-difference loads
+//!   ([`FemSolid::with_central_difference_loads`]); otherwise the solid subcycles (the fluid
+//!   step is `numerics.fluid_step_ratio` FEM steps). Either way the solid hands the fluid its
 //!   predicted free face positions ([`FemSolid`]).
 //!
 //! ## Measured half-lengths (per wing, averaged over the two wings)
@@ -286,6 +288,12 @@ impl KgdScene {
                 });
             }
         }
+        if spec.numerics.lockstep && spec.numerics.mass_damping > 0.0 {
+            return Err(KgdError::Unsupported {
+                key: "numerics.mass_damping",
+                reason: "lockstep coupling: the fluid's prediction and compliance assume an undamped solid step (with damping the loop diverges); set numerics.lockstep = false or mass_damping = 0",
+            });
+        }
         let mesh = GradedRectangle {
             width: spec.mesh.width,
             height: spec.mesh.height,
@@ -384,6 +392,19 @@ impl KgdScene {
             strengths: StrengthField::Uniform,
         })?;
         let solid = FemSolid::new(model, well_node, spec.numerics.step_refresh)?;
+        // lockstep: the prediction covers one step, exact for the bulk with 2 rings
+        let solid = if spec.numerics.lockstep {
+            let held: Vec<(FacetId, f64)> = if p_w > 0.0 {
+                crack_now.iter().map(|&f| (f, p_w + sigma0)).collect()
+            } else {
+                vec![]
+            };
+            solid
+                .with_prediction_depth(2)
+                .with_central_difference_loads(&held)
+        } else {
+            solid
+        };
         let dt_solid = solid.stable_time_step();
         let fluid = Fluid::new(spec.fluid.viscosity, spec.fluid.compressibility, sigma0)
             .map_err(|e| KgdError::Fluid(e.into()))?;
@@ -408,7 +429,7 @@ impl KgdScene {
             pressure_reference: PressureReference::Absolute,
             load_interpolation: LoadInterpolation::Hold,
         };
-        let cycle = CouplingCycle::new(solid, fluid, cfg)?;
+        let cycle = CouplingCycle::new(solid, fluid, cfg)?.with_lockstep(spec.numerics.lockstep);
         Ok(Self {
             spec: spec.clone(),
             reference,

@@ -127,6 +127,11 @@ pub struct NumericsSpec {
     pub fluid_lag: bool,
     /// Cavitation (vapour) pressure of the lag zone, absolute (Pa). Default 0.
     pub cavitation_pressure: f64,
+    /// Lockstep coupling (default `true`): one fluid solve per FEM step, so the fluid's
+    /// compliance (the explicit solid's one-step response Δw = ½Δt²(1/m₊ + 1/m₋)·L·Δp) is exact.
+    /// `false`: the fluid steps `fluid_step_ratio` FEM steps and the solid subcycles (Eq. 9),
+    /// which is unstable after breakdown in the soft scenes (docs/validation/scenes.md).
+    pub lockstep: bool,
 }
 
 impl Default for NumericsSpec {
@@ -140,6 +145,7 @@ impl Default for NumericsSpec {
             well_prepressure: 0.5,
             fluid_lag: false,
             cavitation_pressure: 0.0,
+            lockstep: true,
         }
     }
 }

@@ -96,3 +96,52 @@ fn one_and_two_threads_give_identical_histories() {
     assert!(a.len() > 10);
     assert_eq!(a, b, "histories must agree bit for bit");
 }
+
+/// Lockstep + central-difference loads remove the period-2 pressure alternation that velocity
+/// Verlet's split load kick leaves unconstrained (P_k = −P_{k−1} moves no face): before
+/// breakdown, a constant injection into the open slot must raise the inlet pressure at every
+/// fluid step (measured: monotone; with the fluid's pressure held directly as the load it
+/// alternated by ±10 kPa from the second step on).
+#[test]
+fn lockstep_pressurisation_is_monotone_before_breakdown() {
+    let mut s = scene_a();
+    s.run.end_time = 0.004;
+    s.run.outputs = 1;
+    assert!(s.numerics.lockstep, "scene A runs in lockstep by default");
+    let mut scene = KgdScene::new(&s).unwrap();
+    scene.run(|_| {}).unwrap();
+    let p: Vec<f64> = scene.history.iter().map(|h| h.inlet_pressure).collect();
+    assert!(
+        p.len() > 15,
+        "one sample per step expected, got {}",
+        p.len()
+    );
+    assert_eq!(
+        scene.history.last().unwrap().cohesives,
+        0,
+        "no breakdown yet"
+    );
+    for k in 3..p.len() {
+        assert!(p[k] > p[k - 1], "step {k}: p {} after {}", p[k], p[k - 1]);
+    }
+    // volume balance of the finite volumes: round-off only
+    let worst = scene
+        .history
+        .iter()
+        .map(|h| h.balance.abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "fluid balance {worst:e}");
+}
+
+#[test]
+fn damping_with_lockstep_is_rejected() {
+    let mut s = scene_a();
+    s.numerics.mass_damping = 100.0;
+    assert!(matches!(
+        KgdScene::new(&s),
+        Err(KgdError::Unsupported {
+            key: "numerics.mass_damping",
+            ..
+        })
+    ));
+}

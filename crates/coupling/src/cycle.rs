@@ -79,6 +79,7 @@ pub struct CouplingCycle<S: SolidModel, F: FluidModel> {
     loads_next: Option<FaceLoads>,
     injected: f64,
     impulse: [f64; 2],
+    lockstep: bool,
 }
 
 impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
@@ -98,7 +99,25 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             loads_next: None,
             injected: 0.0,
             impulse: [0.0; 2],
+            lockstep: false,
         })
+    }
+
+    /// Lockstep mode (default off): both sides take the same step Δt = min(Δt_solid, Δt_fluid,
+    /// `max_step`), the fluid first on the solid's predicted faces with the solid's response to
+    /// one step ([`SolidModel::response_time2`] with one weight), then **one** solid step
+    /// (reported as `Subcycling::Solid(1)`). This bypasses Eq. 9's n ≥ 2: for an explicit solid
+    /// near its stability limit the face nodes' response to a load change over n ≥ 2 substeps
+    /// depends on their stiffness, (ωh)² ≈ 2.5, and the inertia-only response h² Σθ(n−k−½)
+    /// overstates it several-fold (it even changes sign for (ωh)² > 3), which destabilises a
+    /// stiff implicit fluid. Over one step the response is inertial only, hence exact.
+    pub fn with_lockstep(mut self, on: bool) -> Self {
+        self.lockstep = on;
+        self
+    }
+    /// Whether lockstep mode is on.
+    pub fn lockstep(&self) -> bool {
+        self.lockstep
     }
 
     /// Time (s).
@@ -144,10 +163,15 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
         let start = self.solid.boundary();
         let mut impulse = [0.0; 2];
         let topology_changed;
-        let (dt, sub) = if dts < dtf {
+        let (dt, sub) = if dts < dtf || self.lockstep {
             // solid fast: fluid first on the extrapolated faces, then solid substeps
-            let dt = dtf.min(self.cfg.max_step);
-            let n = substeps(dt, dts)?;
+            // (lockstep: one solid step per fluid step)
+            let (dt, n) = if self.lockstep {
+                (dts.min(dtf).min(self.cfg.max_step), 1)
+            } else {
+                let dt = dtf.min(self.cfg.max_step);
+                (dt, substeps(dt, dts)?)
+            };
             let q = self.cfg.schedule.mean_rate(t0, t0 + dt);
             let h = dt / n as f64;
             let theta: Vec<f64> = (0..n)

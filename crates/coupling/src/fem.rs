@@ -88,6 +88,11 @@ pub struct FemSolid<L: CohesiveLaw> {
     dropped_shear: f64,
     ring_depth: usize,
     ring: Ring,
+    /// Central-difference loads (lockstep): the facet pressures held by the model, L_k.
+    held: Option<BTreeMap<FacetId, f64>>,
+    /// External nodal force before the last `apply_loads` (the nodal force of L_{k−1} while
+    /// L_k is held).
+    fe_before: Vec<f64>,
 }
 
 /// The elements within `depth` element rings of the crack-face nodes, for the free-motion
@@ -130,6 +135,8 @@ impl<L: CohesiveLaw> FemSolid<L> {
             dropped_shear: 0.0,
             ring_depth: 4,
             ring: Ring::default(),
+            held: None,
+            fe_before: vec![],
         };
         s.refresh_cache();
         Ok(s)
@@ -143,6 +150,27 @@ impl<L: CohesiveLaw> FemSolid<L> {
         self.ring_depth = depth;
         self.ring = Ring::default();
         self.build_ring();
+        self
+    }
+
+    /// Central-difference loads, for a cycle in lockstep (one solid step per fluid step).
+    ///
+    /// Velocity Verlet applies the load held during step k with half its kick in step k and
+    /// half at the end of the step, after the positions moved: x_{k+1} − 2x_k + x_{k−1} =
+    /// h²M⁻¹(F(x_k) + ½L_{k−1} + ½L_k). With the fluid's pressure P_k as L_k, an alternation
+    /// P_k = −P_{k−1} does not move the solid at all, and a stiff implicit fluid, which sets P_k
+    /// from the positions, drives that null mode. In this mode the adapter holds
+    /// L_k = 2P_k − L_{k−1} per facet, so the positions follow the central difference with the
+    /// fluid's pressure, x_{k+1} − 2x_k + x_{k−1} = h²M⁻¹(F(x_k) + P_k): the response to P_k is
+    /// h²/m ([`SolidModel::response_time2`] gives h² Σθₖ(n − k)) and the free prediction holds
+    /// P_{k−1}, whose first half-kick is ½(2P_{k−1} − L_{k−1}) = ½L_{k−2} (the nodal force
+    /// before the previous [`SolidModel::apply_loads`]). `initial`: the facet pressures the
+    /// model holds now (a static start). The external work Σ ½Δu(L_k + L_{k−1}) = Σ Δu·P_k stays
+    /// exact; full-step velocities (kinetic energy) carry an error ½h(L_k − P_k)/m, of the
+    /// order of the last pressure change.
+    pub fn with_central_difference_loads(mut self, initial: &[(FacetId, f64)]) -> Self {
+        self.held = Some(initial.iter().copied().collect());
+        self.fe_before = self.model.external_force().to_vec();
         self
     }
 
@@ -335,6 +363,19 @@ impl<L: CohesiveLaw> FemSolid<L> {
             .map(|&g| [0, 1].map(|c| fe[2 * g + c] - fi[2 * g + c]))
             .collect();
         let _ = fc;
+        // central-difference loads: the first half-kick holds the previous fluid pressure
+        let f_first: Vec<[f64; 2]> = if self.held.is_some() {
+            r.nodes
+                .iter()
+                .map(|&g| {
+                    [0, 1].map(|c| {
+                        self.fe_before.get(2 * g + c).copied().unwrap_or(0.0) - fi[2 * g + c]
+                    })
+                })
+                .collect()
+        } else {
+            f0.clone()
+        };
         let mesh = self.model.mesh();
         let x0 = mesh.coordinates();
         let th = self.model.material().thickness();
@@ -396,7 +437,7 @@ impl<L: CohesiveLaw> FemSolid<L> {
         let minv: Vec<f64> = r.nodes.iter().map(|&g| 1.0 / m[g]).collect();
         let mut du = vec![[0.0; 2]; nl];
         let mut vel: Vec<[f64; 2]> = r.nodes.iter().map(|&g| [v[2 * g], v[2 * g + 1]]).collect();
-        let mut force = f0.clone();
+        let mut force = f_first;
         coh_force(&du, &mut force);
         for _ in 0..k {
             for i in 0..nl {
@@ -483,8 +524,13 @@ impl<L: CohesiveLaw> FemSolid<L> {
                 let t = h * k as f64;
                 for d in 0..2 {
                     let i = 2 * n + d;
+                    let fe_i = if self.held.is_some() {
+                        self.fe_before.get(i).copied().unwrap_or(0.0)
+                    } else {
+                        fe[i]
+                    };
                     let a = if cons[i] == hydrofrac_fem::Constraint::Free {
-                        (fe[i] - fi[i] - fc[i]) / m[n]
+                        (fe_i - fi[i] - fc[i]) / m[n]
                     } else {
                         0.0
                     };
@@ -582,11 +628,12 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
 
     fn response_time2(&self, h: f64, theta: &[f64]) -> f64 {
         let n = theta.len();
+        let lag = if self.held.is_some() { 0.0 } else { 0.5 };
         h * h
             * theta
                 .iter()
                 .enumerate()
-                .map(|(k, th)| th * ((n - k) as f64 - 0.5))
+                .map(|(k, th)| th * ((n - k) as f64 - lag))
                 .sum::<f64>()
     }
 
@@ -609,6 +656,16 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
             let sl = (-tl[0] * n[1] + tl[1] * n[0]).abs();
             self.dropped_shear = self.dropped_shear.max(su).max(sl);
             list.push((facets[k], p));
+        }
+        if let Some(held) = self.held.as_mut() {
+            self.fe_before.clear();
+            self.fe_before
+                .extend_from_slice(self.model.external_force());
+            for (f, p) in list.iter_mut() {
+                let l = 2.0 * *p - held.get(f).copied().unwrap_or(0.0);
+                held.insert(*f, l);
+                *p = l;
+            }
         }
         self.model.set_facet_pressures(&list)?;
         Ok(())

@@ -50,6 +50,7 @@ pub struct LubricationFluid {
     keys: Vec<[(usize, usize); 2]>,
     apertures: Vec<f64>,
     compliance: Vec<f64>,
+    inverse_masses: Vec<f64>,
     pending_fill: Option<f64>,
 }
 
@@ -80,6 +81,7 @@ impl LubricationFluid {
             keys: vec![],
             apertures: vec![],
             compliance: vec![],
+            inverse_masses: vec![],
             pending_fill: None,
         })
     }
@@ -100,6 +102,16 @@ impl LubricationFluid {
     /// Station apertures of the last geometry (m).
     pub fn apertures(&self) -> &[f64] {
         &self.apertures
+    }
+    /// Station compliances of the last geometry (m²/Pa per unit depth; empty when none was
+    /// passed to the fluid).
+    pub fn compliance(&self) -> &[f64] {
+        &self.compliance
+    }
+    /// Per station, 1/m₊ + 1/m₋ (1/kg per unit depth) of the faces of the last geometry, as the
+    /// fluid's compliance used them (empty when the solid handed no masses).
+    pub fn inverse_masses(&self) -> &[f64] {
+        &self.inverse_masses
     }
 }
 
@@ -161,6 +173,11 @@ impl FluidModel for LubricationFluid {
             self.apertures.push(g[0] * n[0] + g[1] * n[1]);
         }
         self.compliance.clear();
+        self.inverse_masses.clear();
+        if u.inverse_masses.len() == m && l.inverse_masses.len() == m {
+            self.inverse_masses
+                .extend((0..m).map(|k| u.inverse_masses[k] + l.inverse_masses[k]));
+        }
         if self.use_compliance
             && step.response_time2 > 0.0
             && u.inverse_masses.len() == m
