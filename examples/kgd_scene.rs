@@ -23,6 +23,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
 fn run(spec: &SceneSpec, out: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
     let mut scene = KgdScene::new(spec)?;
+    if std::env::var_os("KGD_STEP_LOG").is_some() {
+        // per-step diagnostics (kgd.rs `set_step_log`)
+        scene.set_step_log(&out.join("steps.csv"))?;
+    }
     println!(
         "{}: K = {:.4}, h = {:.3e} m, {} elements, cohesive length {:.3e} m",
         spec.name,

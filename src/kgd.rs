@@ -219,6 +219,7 @@ pub struct KgdScene {
     fluid_steps: u64,
     last_sub: u64,
     wall_s: f64,
+    step_log: Option<std::io::BufWriter<std::fs::File>>,
 }
 
 #[derive(Debug, Clone)]
@@ -443,7 +444,151 @@ impl KgdScene {
             fluid_steps: 0,
             last_sub: 0,
             wall_s: 0.0,
+            step_log: None,
         })
+    }
+
+    /// Writes a per-step diagnostic CSV to `path` during [`KgdScene::run`] (columns in its
+    /// header): step size, station counts (solid, fluid), the largest nodal speed and where it
+    /// is, the sampled and the directly integrated solid volume, and at the two outermost
+    /// non-tip stations of the fluid's path the inverse masses the fluid used, the model's
+    /// inverse masses at the same nodes after the step, and the outermost cells' net pressures.
+    pub fn set_step_log(&mut self, path: &Path) -> Result<(), KgdError> {
+        let io = |source| SceneError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        if let Some(d) = path.parent() {
+            std::fs::create_dir_all(d).map_err(io)?;
+        }
+        let f = std::fs::File::create(path).map_err(io)?;
+        let mut w = std::io::BufWriter::new(f);
+        use std::io::Write;
+        writeln!(
+            w,
+            "step,t_s,dt_s,solid_stations,fluid_stations,cohesives,vmax_m_s,vmax_x_m,vmax_y_m,kinetic_j,solid_volume_m2,direct_volume_m2,fluid_volume_m2,invm_fluid_lo,invm_model_lo,invm_fluid_hi,invm_model_hi,p_cell0_pa,p_cell1_pa,p_cell_n2_pa,p_cell_n1_pa,w_lo_m,w_hi_m"
+        )
+        .map_err(io)?;
+        self.step_log = Some(w);
+        Ok(())
+    }
+
+    /// ∫w dx from the FEM displacements directly: over every fractured facet (cut or
+    /// cohesive), the mean of its two end openings (x_minus − x_plus)·n (n the reference left
+    /// normal of the minus side's node order, the minus element lying on the left) × length.
+    pub fn direct_solid_volume(&self) -> f64 {
+        let model = self.cycle.solid.model();
+        let mesh = model.mesh();
+        let x0 = mesh.coordinates();
+        let u = model.displacement();
+        let pos = |n: u32| {
+            let n = n as usize;
+            [x0[n][0] + u[2 * n], x0[n][1] + u[2 * n + 1]]
+        };
+        let mut vol = 0.0;
+        for &f in mesh.fractured_facets() {
+            let m = mesh.facet_nodes(f);
+            let Some(p) = mesh.facet_nodes_plus(f) else {
+                continue;
+            };
+            let (a, b) = (x0[m[0] as usize], x0[m[1] as usize]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l = (dx * dx + dy * dy).sqrt();
+            if l <= 0.0 {
+                continue;
+            }
+            let n = [-dy / l, dx / l];
+            let mut o = 0.0;
+            for i in 0..2 {
+                let (xm, xp) = (pos(m[i]), pos(p[i]));
+                o += 0.5 * ((xm[0] - xp[0]) * n[0] + (xm[1] - xp[1]) * n[1]);
+            }
+            vol += o * l;
+        }
+        vol
+    }
+
+    fn log_step(&mut self, dt: f64, pre: &hydrofrac_coupling::SolidBoundary) {
+        if self.step_log.is_none() {
+            return;
+        }
+        let model = self.cycle.solid.model();
+        let (v, x0, u, mass) = (
+            model.velocity(),
+            model.mesh().coordinates(),
+            model.displacement(),
+            model.mass(),
+        );
+        let (mut vmax, mut at) = (0.0f64, [0.0; 2]);
+        for n in 0..model.num_nodes() {
+            let s = (v[2 * n].powi(2) + v[2 * n + 1].powi(2)).sqrt();
+            if s > vmax {
+                vmax = s;
+                at = [x0[n][0] + u[2 * n], x0[n][1] + u[2 * n + 1]];
+            }
+        }
+        let b = self.cycle.solid.boundary();
+        let ns = b.cracks.first().map(|c| c.upper.len()).unwrap_or(0);
+        let fl = &self.cycle.fluid;
+        let (nf, pc, fv) = fl
+            .solver()
+            .map(|sv| {
+                let p = sv.cell_pressures();
+                let n = p.len();
+                let g = |i: usize| p.get(i).map(|x| x - self.sigma0).unwrap_or(f64::NAN);
+                (
+                    sv.config().stations.len(),
+                    [g(0), g(1), g(n.saturating_sub(2)), g(n.saturating_sub(1))],
+                    sv.balance().fracture_volume,
+                )
+            })
+            .unwrap_or((0, [f64::NAN; 4], f64::NAN));
+        let im = fl.inverse_masses();
+        let ap = fl.apertures();
+        let model_im = |k: usize| {
+            pre.cracks
+                .first()
+                .filter(|c| c.upper.len() == im.len() && k < im.len())
+                .map(|c| 1.0 / mass[c.upper.node_ids[k]] + 1.0 / mass[c.lower.node_ids[k]])
+                .unwrap_or(f64::NAN)
+        };
+        let hi = im.len().saturating_sub(2);
+        let get = |a: &[f64], k: usize| a.get(k).copied().unwrap_or(f64::NAN);
+        let (smp, _) = self.sample();
+        let direct = self.direct_solid_volume();
+        let line = format!(
+            "{},{:.9e},{:.6e},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
+            model.steps(),
+            self.cycle.time(),
+            dt,
+            ns,
+            nf,
+            model.mesh().num_cohesives(),
+            vmax,
+            at[0],
+            at[1],
+            smp.kinetic,
+            smp.solid_volume,
+            direct,
+            fv,
+            get(im, 1),
+            model_im(1),
+            get(im, hi),
+            model_im(hi),
+            pc[0],
+            pc[1],
+            pc[2],
+            pc[3],
+            get(ap, 1),
+            get(ap, hi),
+        );
+        if let Some(w) = self.step_log.as_mut() {
+            use std::io::Write;
+            // a diagnostic: a failed write stops the log, not the run
+            if writeln!(w, "{line}").is_err() {
+                self.step_log = None;
+            }
+        }
     }
 
     /// The solid alone (e.g. to drive it with prescribed pressures).
@@ -649,7 +794,15 @@ impl KgdScene {
         let (s0, _) = self.sample();
         self.history.push(s0);
         while self.cycle.time() < t_end * (1.0 - 1e-12) {
+            let pre = if self.step_log.is_some() {
+                Some(self.cycle.solid.boundary())
+            } else {
+                None
+            };
             let r = self.cycle.step()?;
+            if let Some(pre) = pre {
+                self.log_step(r.dt, &pre);
+            }
             self.fluid_steps += 1;
             if let Subcycling::Solid(n) = r.subcycling {
                 self.last_sub = n;

@@ -145,3 +145,45 @@ fn damping_with_lockstep_is_rejected() {
         })
     ));
 }
+
+/// The history's solid volume (∫w over the exported crack path, openings along the path's left
+/// normal) against an independent integral straight from the FEM: over every fractured facet,
+/// the mean of (x_minus − x_plus)·n at its two ends × its length. Run through the first
+/// insertions (scene A breaks down at t ≈ 0.009 s). Both are sums of the same products in a
+/// different order, so they must agree to round-off (1e-12 of the largest |V| seen); this
+/// checks the face pairing and orientation after insertions. (The volume may be negative
+/// right after breakdown: the faces really interpenetrate, see scenes.md.)
+#[test]
+fn sampled_solid_volume_equals_direct_fem_integral_through_insertions() {
+    let mut s = scene_a();
+    s.run.end_time = 0.01;
+    s.run.outputs = 1;
+    let mut scene = KgdScene::new(&s).unwrap();
+    let d0 = scene.direct_solid_volume();
+    assert!(d0 > 0.0, "the pre-pressurised slot is open");
+    scene.run(|_| {}).unwrap();
+    let solid = &scene.cycle().solid;
+    let fractured = solid.model().mesh().fractured_facets().len();
+    assert!(
+        solid.model().mesh().num_cohesives() > 0,
+        "insertions happened"
+    );
+    assert_eq!(
+        solid.crack_facets().len(),
+        fractured,
+        "every fractured facet is on the exported branch"
+    );
+    let (v, _) = scene.sample();
+    let d = scene.direct_solid_volume();
+    let scale = scene
+        .history
+        .iter()
+        .map(|h| h.solid_volume.abs())
+        .fold(d0, f64::max);
+    assert!(
+        (v.solid_volume - d).abs() <= 1e-12 * scale,
+        "sampled {:e} vs direct {:e}",
+        v.solid_volume,
+        d
+    );
+}
