@@ -417,8 +417,9 @@ impl KgdScene {
         } else {
             FrontModel::ZeroLag
         };
-        let fluid =
-            LubricationFluid::new(fluid, front, max_step, false)?.fill_initial_crack(p_w + sigma0);
+        let fluid = LubricationFluid::new(fluid, front, max_step, false)?
+            .with_pressure_stabilisation(spec.numerics.pressure_stabilisation)
+            .fill_initial_crack(p_w + sigma0);
         let schedule = if spec.injection.shut_in_time < t_end {
             InjectionSchedule::constant_then_shut_in(q0, spec.injection.shut_in_time)?
         } else {

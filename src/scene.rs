@@ -132,6 +132,11 @@ pub struct NumericsSpec {
     /// `false`: the fluid steps `fluid_step_ratio` FEM steps and the solid subcycles (Eq. 9),
     /// which is unstable after breakdown in the soft scenes (docs/validation/scenes.md).
     pub lockstep: bool,
+    /// Pressure-jump stabilisation factor β ≥ 0 of the fluid (default 1): a conservative flux
+    /// α(p_i − p_{i+1}) between open cells, α = β/(4Δt)·(cell volume compliance), which damps the
+    /// cell-pressure checkerboard that the FEM's half-and-half facet loads cannot see
+    /// (docs/validation/scenes.md). 0 = off.
+    pub pressure_stabilisation: f64,
 }
 
 impl Default for NumericsSpec {
@@ -146,6 +151,7 @@ impl Default for NumericsSpec {
             fluid_lag: false,
             cavitation_pressure: 0.0,
             lockstep: true,
+            pressure_stabilisation: 1.0,
         }
     }
 }
@@ -326,6 +332,12 @@ impl SceneSpec {
         at_least(
             "numerics.mass_damping",
             n.mass_damping,
+            0.0,
+            "must be finite and >= 0",
+        )?;
+        at_least(
+            "numerics.pressure_stabilisation",
+            n.pressure_stabilisation,
             0.0,
             "must be finite and >= 0",
         )?;

@@ -45,6 +45,7 @@ pub struct LubricationFluid {
     max_step: f64,
     half_model: bool,
     use_compliance: bool,
+    pressure_stabilisation: f64,
     solver: Option<LubricationSolver>,
     crack: usize,
     keys: Vec<[(usize, usize); 2]>,
@@ -76,6 +77,7 @@ impl LubricationFluid {
             max_step,
             half_model,
             use_compliance: true,
+            pressure_stabilisation: 0.0,
             solver: None,
             crack: 0,
             keys: vec![],
@@ -88,6 +90,13 @@ impl LubricationFluid {
     /// Whether to pass the solid's explicit compliance to the fluid (default true).
     pub fn with_compliance(mut self, on: bool) -> Self {
         self.use_compliance = on;
+        self
+    }
+    /// The fluid's pressure-jump stabilisation factor β ≥ 0 (default 0), see
+    /// `LubricationConfig::pressure_stabilisation`: it damps the cell-pressure checkerboard that
+    /// the station compliance (and the FEM's half-and-half facet loads) cannot see.
+    pub fn with_pressure_stabilisation(mut self, beta: f64) -> Self {
+        self.pressure_stabilisation = beta;
         self
     }
     /// Fills the initial crack with fluid at pressure `p` (Pa) at the first geometry update.
@@ -222,6 +231,7 @@ impl FluidModel for LubricationFluid {
             None => {
                 let cfg = LubricationConfig {
                     front: self.front,
+                    pressure_stabilisation: self.pressure_stabilisation,
                     ..LubricationConfig::new(s, self.fluid, well)
                 };
                 let mut sv = LubricationSolver::new(cfg)?;

@@ -56,6 +56,16 @@ pub struct LubricationConfig {
     pub end: Boundary,
     /// Front model.
     pub front: FrontModel,
+    /// Pressure-jump stabilisation factor β ≥ 0 (default 0 = off; 1 is the recommended value
+    /// with a compliance). With a station compliance the cell checkerboard p_a = (−1)^a P moves
+    /// no station (each station sees the mean of its two cells), so only the cubic-law flux
+    /// controls it and near a tip, where w³ → 0, it is nearly free. β > 0 adds a conservative
+    /// flux α_f (p_{f−1} − p_f) on every face between two open cells, with
+    /// α_f = β/(4Δt) · ½(K_{f−1} + K_f) and K_i the volume compliance of cell i to a uniform
+    /// pressure change (m²/Pa): the checkerboard then sees β times the compliance a uniform
+    /// pressure sees. α scales as Δt/ρ_s for an explicit solid (→ 0 with the mesh size); it acts
+    /// only in steps with a compliance.
+    pub pressure_stabilisation: f64,
 }
 
 impl LubricationConfig {
@@ -68,6 +78,7 @@ impl LubricationConfig {
             start: Boundary::Closed,
             end: Boundary::Closed,
             front: FrontModel::ZeroLag,
+            pressure_stabilisation: 0.0,
         }
     }
 }
@@ -230,6 +241,7 @@ impl LubricationSolver {
         {
             finite("cavitation_pressure", cavitation_pressure)?;
         }
+        non_negative("pressure_stabilisation", cfg.pressure_stabilisation)?;
         let n = s.len() - 1;
         let len: Vec<f64> = (0..n).map(|i| s[i + 1] - s[i]).collect();
         let centre: Vec<f64> = (0..n).map(|i| 0.5 * (s[i + 1] + s[i])).collect();
@@ -620,6 +632,7 @@ impl LubricationSolver {
         }
         self.load_geometry(geometry)?;
         let n = self.cells();
+        self.add_jump_stabilisation(dt, geometry.compliance.is_some());
         let f = self.cfg.fluid;
         let cf = f.compressibility();
         let pref = f.reference_pressure();
@@ -738,6 +751,23 @@ impl LubricationSolver {
             lag_cells: self.state.iter().filter(|s| **s == CellState::Lag).count(),
             iterations,
         })
+    }
+
+    /// Adds the pressure-jump conductance α_f = β/(4Δt)·½(K_{f−1} + K_f) to the interior faces
+    /// between two open cells (see [`LubricationConfig::pressure_stabilisation`]).
+    fn add_jump_stabilisation(&mut self, dt: f64, has_compliance: bool) {
+        let beta = self.cfg.pressure_stabilisation;
+        if beta <= 0.0 || !has_compliance {
+            return;
+        }
+        let n = self.cells();
+        let k = |i: usize| self.k_lo[i] + self.k_di[i] + self.k_up[i];
+        for fc in 1..n {
+            if self.volume[fc - 1] > 0.0 && self.volume[fc] > 0.0 {
+                let alpha = beta / (4.0 * dt) * 0.5 * (k(fc - 1) + k(fc));
+                self.trans[fc] += alpha;
+            }
+        }
     }
 
     /// Compliance volume change of cell i for the current pressures relative to `p_old`.

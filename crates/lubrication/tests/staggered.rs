@@ -170,3 +170,82 @@ fn staggered_quasi_static_solid_converges_with_compliance_and_diverges_without()
         }
     }
 }
+
+/// Lockstep run of an undamped explicit toy solid on a closed path with pinned tips (stations 0
+/// and n keep w = 0 and compliance 0, like a shared FEM tip node), injected at the centre.
+/// Returns the largest cell-pressure checkerboard amplitude seen, max |p_i − ½(p_{i−1} + p_{i+1})|
+/// over interior cells, divided by the largest station load |p̄| seen (the part the solid feels).
+fn checkerboard_ratio(beta: f64, steps: usize) -> f64 {
+    let n = 40;
+    let st: Vec<f64> = (0..=n)
+        .map(|i| -L + 2.0 * L * i as f64 / n as f64)
+        .collect();
+    let fluid = Fluid::new(MU, GLYCEROL_COMPRESSIBILITY, 0.0).unwrap();
+    let mut cfg = LubricationConfig::new(st.clone(), fluid, Well::Station(n / 2));
+    cfg.pressure_stabilisation = beta;
+    let mut solver = LubricationSolver::new(cfg).unwrap();
+    // a thin lens (w ∝ √(1 − x²/L²)): the tip cells are nearly closed, so w³ there is tiny
+    let w0: Vec<f64> = st
+        .iter()
+        .map(|x| 0.1 * W0 * (1.0 - (x / L).powi(2)).max(0.0).sqrt())
+        .collect();
+    solver.fill(&Geometry::stations(&w0), 0.0).unwrap();
+    let rho_h = 25.0;
+    let dt = 0.9 * 2.0 / (KS / rho_h).sqrt();
+    let c_free = dt * dt / rho_h; // Δw_j = Δt²/(ρh) · Δp̄_j for this solid
+    let mut comp = vec![c_free; n + 1];
+    comp[0] = 0.0;
+    comp[n] = 0.0;
+    let (mut w_prev, mut w) = (w0.clone(), w0.clone());
+    let mut p = vec![0.0; n];
+    let (mut cb, mut load) = (0.0f64, 0.0f64);
+    for _ in 0..steps {
+        // free prediction with the current pressure, then the fluid solve with the compliance
+        let pbar = station_load(&p, n);
+        let mut w_free = vec![0.0; n + 1];
+        for j in 1..n {
+            w_free[j] = 2.0 * w[j] - w_prev[j] + c_free * (pbar[j] - KS * (w[j] - w0[j]));
+        }
+        let g = Geometry::stations(&w_free).with_compliance(&comp);
+        if solver.step(dt, 2.0 * Q, &g).is_err() {
+            return f64::INFINITY; // the coupled loop broke down (e.g. the well closed)
+        }
+        let p_new = solver.cell_pressures().to_vec();
+        let pbar_new = station_load(&p_new, n);
+        let mut w_next = vec![0.0; n + 1];
+        for j in 1..n {
+            w_next[j] = w_free[j] + c_free * (pbar_new[j] - pbar[j]);
+        }
+        w_prev = std::mem::replace(&mut w, w_next);
+        p = p_new;
+        for v in &pbar_new[1..n] {
+            load = load.max(v.abs());
+        }
+        for i in 1..n - 1 {
+            cb = cb.max((p[i] - 0.5 * (p[i - 1] + p[i + 1])).abs());
+        }
+        assert!(solver.balance().residual().abs() < 1e-12 * (solver.balance().stored + 1e-12));
+    }
+    cb / load
+}
+
+#[test]
+fn cell_checkerboard_grows_without_pressure_jump_stabilisation() {
+    // The alternating cell pressure moves no station (each sees the mean of its two cells), so
+    // only w³ damps it: with thin tip cells it exceeds the load the solid feels (ratio > 1)
+    // within 50 steps and breaks the coupled loop (ClosedWell → ∞) by 200.
+    assert!(checkerboard_ratio(0.0, 50) > 1.0);
+    assert!(checkerboard_ratio(0.0, 200).is_infinite());
+}
+
+#[test]
+fn pressure_jump_stabilisation_damps_the_cell_checkerboard() {
+    // β = 1 gives the checkerboard the compliance of a uniform pressure: the run stays finite
+    // for 800 steps and the second difference of the cell pressures stays below 10 % of the
+    // station load (a smooth pressure on 40 cells has a second difference of O(h²p''), a few %
+    // of p here because of the near-tip gradient); the bound falls as the run goes on.
+    let early = checkerboard_ratio(1.0, 50);
+    let late = checkerboard_ratio(1.0, 800);
+    assert!(early < 0.1, "{early}");
+    assert!(late.is_finite() && late < early, "{late} vs {early}");
+}
