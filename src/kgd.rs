@@ -387,6 +387,21 @@ impl KgdScene {
             let v = vec![0.0; u.len()];
             model.set_state(&u, &v)?;
         }
+        if spec.numerics.absorbing_boundary {
+            // free the far-field edges and put Lysmer dashpots on them (after the static solve,
+            // which needs the clamped edges to remove the rigid-body modes)
+            let mut edge: Vec<FacetId> = Vec::new();
+            for set in ["left", "right", "top", "bottom"] {
+                model.constrain_node_set(set, Dof::X, Constraint::Free)?;
+                model.constrain_node_set(set, Dof::Y, Constraint::Free)?;
+                if let Some(fs) = model.mesh().facet_set(set) {
+                    edge.extend_from_slice(fs);
+                }
+            }
+            edge.sort_unstable();
+            edge.dedup();
+            model.set_absorbing_boundary(&edge)?;
+        }
         model.enable_extrinsic(ExtrinsicOptions {
             criterion: InsertionCriterion::Separate,
             check_every: spec.numerics.insertion_check_every,

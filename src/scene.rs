@@ -137,6 +137,11 @@ pub struct NumericsSpec {
     /// cell-pressure checkerboard that the FEM's half-and-half facet loads cannot see
     /// (docs/validation/scenes.md). 0 = off.
     pub pressure_stabilisation: f64,
+    /// Far-field edges (`left`, `right`, `top`, `bottom`): `false` (default) = fixed (clamped);
+    /// `true` = absorbing Lysmer–Kuhlemeyer dashpots (free edges; the initial static solve of the
+    /// pre-pressurised well still uses clamped edges), so waves radiated by breakdown and the
+    /// dynamic tip are not reflected back onto the crack.
+    pub absorbing_boundary: bool,
 }
 
 impl Default for NumericsSpec {
@@ -152,6 +157,7 @@ impl Default for NumericsSpec {
             cavitation_pressure: 0.0,
             lockstep: true,
             pressure_stabilisation: 1.0,
+            absorbing_boundary: false,
         }
     }
 }

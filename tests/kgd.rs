@@ -187,3 +187,42 @@ fn sampled_solid_volume_equals_direct_fem_integral_through_insertions() {
         d
     );
 }
+
+/// Absorbing far-field edges (`numerics.absorbing_boundary`) must not change the near-well
+/// response before a wave could cross the domain: at t = 4 ms a P wave (c_p ≈ 3.3 m/s with
+/// ρ_s × 4) travels 13 mm ≪ the 0.5 m to the edges, so the inlet pressure and aperture must agree
+/// with the clamped run. Tolerance 1e-6 relative: only the explicit scheme's numerical precursor
+/// (exponentially small over ~40 elements between the well and the edges) can differ.
+#[test]
+fn absorbing_edges_leave_the_early_well_response_unchanged() {
+    let run = |absorbing: bool| {
+        let mut s = scene_a();
+        s.run.end_time = 0.004;
+        s.run.outputs = 1;
+        s.numerics.absorbing_boundary = absorbing;
+        let mut scene = KgdScene::new(&s).unwrap();
+        scene.run(|_| {}).unwrap();
+        scene
+            .history
+            .iter()
+            .map(|h| (h.inlet_pressure, h.inlet_aperture))
+            .collect::<Vec<_>>()
+    };
+    let (fixed, absorbing) = (run(false), run(true));
+    assert_eq!(fixed.len(), absorbing.len());
+    assert!(fixed.len() > 15);
+    for (k, (a, b)) in fixed.iter().zip(&absorbing).enumerate() {
+        assert!(
+            (a.0 - b.0).abs() <= 1e-6 * a.0.abs(),
+            "step {k}: p {} vs {}",
+            a.0,
+            b.0
+        );
+        assert!(
+            (a.1 - b.1).abs() <= 1e-6 * a.1.abs(),
+            "step {k}: w {} vs {}",
+            a.1,
+            b.1
+        );
+    }
+}
