@@ -429,6 +429,10 @@ impl KgdScene {
             FrontModel::Lag {
                 cavitation_pressure: spec.numerics.cavitation_pressure,
             }
+        } else if spec.numerics.tip_lag {
+            FrontModel::TipLag {
+                cavitation_pressure: spec.numerics.cavitation_pressure,
+            }
         } else {
             FrontModel::ZeroLag
         };

@@ -127,6 +127,10 @@ pub struct NumericsSpec {
     pub fluid_lag: bool,
     /// Cavitation (vapour) pressure of the lag zone, absolute (Pa). Default 0.
     pub cavitation_pressure: f64,
+    /// Sub-element tip lag (default `false`): zero lag, except that the open cell next to each
+    /// tip may not fall below `cavitation_pressure` (it is then held there and partly filled,
+    /// the rest counted as lag void). Exclusive with `fluid_lag`.
+    pub tip_lag: bool,
     /// Lockstep coupling (default `true`): one fluid solve per FEM step, so the fluid's
     /// compliance (the explicit solid's one-step response Δw = ½Δt²(1/m₊ + 1/m₋)·L·Δp) is exact.
     /// `false`: the fluid steps `fluid_step_ratio` FEM steps and the solid subcycles (Eq. 9),
@@ -155,6 +159,7 @@ impl Default for NumericsSpec {
             well_prepressure: 0.5,
             fluid_lag: false,
             cavitation_pressure: 0.0,
+            tip_lag: false,
             lockstep: true,
             pressure_stabilisation: 1.0,
             absorbing_boundary: false,
@@ -347,6 +352,13 @@ impl SceneSpec {
             0.0,
             "must be finite and >= 0",
         )?;
+        if n.tip_lag && n.fluid_lag {
+            return Err(SceneError::Parameter {
+                key: "numerics.tip_lag",
+                value: 1.0,
+                bound: "must be false when numerics.fluid_lag is true",
+            });
+        }
         if !(n.well_prepressure >= 0.0 && n.well_prepressure < 1.0) {
             return Err(SceneError::Parameter {
                 key: "numerics.well_prepressure",

@@ -39,6 +39,17 @@ pub enum FrontModel {
         /// Pressure of the lag zone (vapour or pore pressure, absolute, Pa).
         cavitation_pressure: f64,
     },
+    /// Sub-element tip lag: zero lag everywhere (a newly opened cell is full, its pressure an
+    /// unknown) except that the open cell next to a tip (the last open cell before a dry cell
+    /// or a closed path end, on the side away from the well) may not fall below
+    /// `cavitation_pressure`: there it is held at that pressure and only partly filled, the
+    /// unfilled part counted as lag void ([`LubricationSolver::lag_void`]). It refills (turns
+    /// wet) once its fluid exceeds its volume at that pressure. The front therefore lies within
+    /// one cell of the tip; with the floor never reached the result is the zero-lag one.
+    TipLag {
+        /// Floor of the tip cell's pressure (absolute, Pa).
+        cavitation_pressure: f64,
+    },
 }
 
 /// Static description of the path and the fluid.
@@ -237,6 +248,9 @@ impl LubricationSolver {
         }
         if let FrontModel::Lag {
             cavitation_pressure,
+        }
+        | FrontModel::TipLag {
+            cavitation_pressure,
         } = cfg.front
         {
             finite("cavitation_pressure", cavitation_pressure)?;
@@ -370,6 +384,33 @@ impl LubricationSolver {
             fracture_volume: vol,
             compression: stored - vol,
             trapped: self.trapped,
+        }
+    }
+
+    /// Unfilled crack volume of the lag cells (m²): Σ over lag cells of V − m/ρ(p). With it the
+    /// volume accounts close as Σ V (open cells) = fracture_volume + lag_void.
+    pub fn lag_void(&self) -> f64 {
+        let f = self.cfg.fluid;
+        (0..self.cells())
+            .filter(|&i| self.state[i] == CellState::Lag)
+            .map(|i| self.volume[i] - self.mass[i] / f.relative_density(self.pressure[i]))
+            .sum()
+    }
+
+    /// Whether open cell `i` is next to a tip: the cell beyond it (away from the well) is dry
+    /// or past a closed path end.
+    fn is_tip_cell(&self, i: usize) -> bool {
+        let n = self.cells();
+        let forward = match self.cfg.well {
+            Well::Station(k) => i >= k,
+            _ => true,
+        };
+        if forward {
+            (i + 1 == n && self.cfg.end == Boundary::Closed)
+                || (i + 1 < n && self.state[i + 1] == CellState::Dry)
+        } else {
+            (i == 0 && self.cfg.start == Boundary::Closed)
+                || (i > 0 && self.state[i - 1] == CellState::Dry)
         }
     }
 
@@ -636,11 +677,14 @@ impl LubricationSolver {
         let f = self.cfg.fluid;
         let cf = f.compressibility();
         let pref = f.reference_pressure();
-        let (p_dry, lag) = match self.cfg.front {
-            FrontModel::ZeroLag => (pref, None),
+        let (p_dry, lag, tip_only) = match self.cfg.front {
+            FrontModel::ZeroLag => (pref, None, false),
             FrontModel::Lag {
                 cavitation_pressure,
-            } => (cavitation_pressure, Some(cavitation_pressure)),
+            } => (cavitation_pressure, Some(cavitation_pressure), false),
+            FrontModel::TipLag {
+                cavitation_pressure,
+            } => (pref, Some(cavitation_pressure), true),
         };
         // sources
         let mut src = vec![0.0; n];
@@ -660,6 +704,7 @@ impl LubricationSolver {
         for i in 0..n {
             self.state[i] = if self.volume[i] > 0.0 {
                 match (old_state[i], lag) {
+                    (CellState::Dry, Some(_)) if tip_only => CellState::Wet,
                     (CellState::Dry, Some(_)) => CellState::Lag,
                     (CellState::Lag, None) => CellState::Wet,
                     (CellState::Dry, None) => CellState::Wet,
@@ -684,6 +729,14 @@ impl LubricationSolver {
                 }
             }
         }
+        if tip_only {
+            // a lag cell left behind by a tip that moved on is part of the zero-lag fluid again
+            for i in 0..n {
+                if self.state[i] == CellState::Lag && !self.is_tip_cell(i) {
+                    self.state[i] = CellState::Wet;
+                }
+            }
+        }
         // newly opened wet cells without fluid: start at the neighbour's pressure (initial guess
         // only — the solve sets it).
         let p_old = self.pressure.clone();
@@ -698,7 +751,9 @@ impl LubricationSolver {
             let mut changed = false;
             for i in 0..n {
                 match self.state[i] {
-                    CellState::Wet if self.pressure[i] < pc => {
+                    CellState::Wet
+                        if self.pressure[i] < pc && (!tip_only || self.is_tip_cell(i)) =>
+                    {
                         self.state[i] = CellState::Lag;
                         changed = true;
                     }

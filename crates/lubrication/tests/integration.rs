@@ -224,3 +224,84 @@ fn lag_front_fills_a_tip_cell_progressively() {
     assert!(s.cell_states().contains(&CellState::Lag));
     assert!(s.cell_pressures().iter().all(|p| *p >= 0.0));
 }
+
+/// A slot that opens cell by cell from the well (symmetry plane) faster than the injection fills
+/// it: the newly opened tip cell sucks hard under zero lag.
+fn run_opening_slot(front: FrontModel, rate: f64) -> (LubricationSolver, Vec<f64>) {
+    let f = Fluid::new(1e-3, WATER_COMPRESSIBILITY, 1e5).unwrap();
+    let n = 40;
+    let mut cfg = LubricationConfig::new(uniform(n, 0.0, 1.0), f, Well::SymmetryPlane);
+    cfg.front = front;
+    let mut s = LubricationSolver::new(cfg).unwrap();
+    let dt = 0.05;
+    let mut lag_void = Vec::new();
+    for k in 1..=30 {
+        // stations 0..=k+1 open with 1 mm, the rest closed
+        let w: Vec<f64> = (0..=n).map(|j| if j <= k { 1e-3 } else { 0.0 }).collect();
+        s.step(dt, rate, &Geometry::stations(&w)).unwrap();
+        let b = s.balance();
+        // conservative by construction: only round-off remains (1e-12 relative, ~30 steps)
+        assert!(b.residual().abs() <= 1e-12 * b.stored.max(1e-30), "{b:?}");
+        // volume accounts: Σ V(open) = fluid volume + lag void. Wet cells fill their volume only
+        // to the linearisation of ρ(p) about the old pressure, O((c_f Δp)²); the suction steps
+        // reach Δp ~ 1e6 Pa: (4.5e-10·1e6)² ≈ 2e-7 relative, hence 1e-6.
+        let v_open: f64 = s.cell_volumes().iter().sum();
+        assert!(
+            (v_open - b.fracture_volume - s.lag_void()).abs() <= 1e-6 * v_open,
+            "{v_open} {} {}",
+            b.fracture_volume,
+            s.lag_void()
+        );
+        lag_void.push(s.lag_void());
+    }
+    (s, lag_void)
+}
+
+#[test]
+fn tip_lag_holds_the_tip_cell_at_the_floor_and_conserves_fluid() {
+    // Opening 1 mm × 25 mm per 0.05 s = 5e-4 m²/s of new volume per wing ≫ Q/2 = 5e-6 m²/s:
+    // zero lag needs deep suction at the tip; the tip lag floor (p_ref − 1 kPa) must hold
+    // there, only the tip cell may be partly filled, and the void must be > 0.
+    let pc = 1e5 - 1e3;
+    let (zl, _) = run_opening_slot(FrontModel::ZeroLag, 1e-5);
+    assert!(zl.cell_pressures().iter().any(|p| *p < pc)); // the floor is reached
+    let (s, void) = run_opening_slot(
+        FrontModel::TipLag {
+            cavitation_pressure: pc,
+        },
+        1e-5,
+    );
+    let st = s.cell_states();
+    let last_open = st.iter().rposition(|c| *c != CellState::Dry).unwrap();
+    for (i, c) in st.iter().enumerate() {
+        if *c == CellState::Lag {
+            assert_eq!(i, last_open, "only the tip cell may lag");
+        }
+        if i == last_open {
+            // the floor binds only at the tip cell (interior wet cells follow zero lag)
+            assert!(s.cell_pressures()[i] >= pc - 1e-9 * pc, "cell {i}");
+        }
+    }
+    assert!(void.iter().any(|v| *v > 0.0));
+}
+
+#[test]
+fn tip_lag_equals_zero_lag_when_the_floor_is_never_reached() {
+    // Slow opening with a floor far below any pressure reached: bit-for-bit the zero-lag run.
+    let (zl, _) = run_opening_slot(FrontModel::ZeroLag, 1e-2);
+    let pmin = zl
+        .cell_pressures()
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    let (tl, void) = run_opening_slot(
+        FrontModel::TipLag {
+            cavitation_pressure: pmin - 1e9,
+        },
+        1e-2,
+    );
+    assert_eq!(zl.cell_pressures(), tl.cell_pressures());
+    assert_eq!(zl.cell_fluid(), tl.cell_fluid());
+    assert!(void.iter().all(|v| *v == 0.0));
+    assert!(!tl.cell_states().contains(&CellState::Lag));
+}
