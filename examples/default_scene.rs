@@ -1,6 +1,6 @@
 //! The README's main job.
 //!
-//! The coupled FEM–fluid scene does not yet run stably past breakdown (see
+//! The coupled FEM–fluid scene does not yet run a whole scene stably (see
 //! `docs/validation/scenes.md`), so until it does this example does what exists end to end:
 //! it loads scene A (`scenes/scene_a.toml`: a soft gel driven by glycerol at the dimensionless
 //! toughness K = 0.347 of the seed paper's 1 N/m case), validates it, solves the universal
@@ -92,7 +92,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         start.elapsed().as_secs_f64()
     );
     println!(
-        "the coupled FEM–fluid run of this scene is not yet stable: see docs/validation/scenes.md"
+        "the coupled FEM–fluid run of this scene does not yet reach T stably: see docs/validation/scenes.md"
     );
     Ok(())
 }
