@@ -248,10 +248,14 @@ fn injection_into_a_slot_opening_at_the_matching_rate_keeps_pressure_and_volume(
     // (ii) the pressure stays near constant: over the second half the mean pressure changes by
     //     less than 2 % of what the same injection would do to the closed slot (K·QΔt/V with
     //     K = ρc_s²), i.e. the lattice sees the walls make the room.
-    // (iii) what is left is an end (tip) effect of fixed size in cells: the residual falls
-    //     like 1/L (measured 1.04 %, 0.54 %, 0.37 %, 0.28 % at L = 32, 64, 96, 128 cells, i.e.
-    //     residual·L ≈ 3.3–3.6 cells, the corners where the moving faces meet the end walls):
-    //     checked at 48 and 96 cells (residual·L equal within 10 %), the 0.5 % at 96 cells.
+    // (iii) no end effect is left: the residual used to fall like 1/L (0.70 % at 48 cells,
+    //     0.37 % at 96, residual·L ≈ 3.4 cells) because the bounce-back links at the corners
+    //     where the moving faces meet the still end walls took the velocity of the *nearest*
+    //     boundary point (often on the moving face) instead of the point where the link
+    //     crosses the boundary. With the crossing-point velocity (lbm crate) the residual is
+    //     3.9e-4 at 48 cells and 3.6e-4 at 96 (no 1/L trend left; what remains is the
+    //     compressibility/partial-cell error): checked < 0.1 % at both, a margin of 2.5×
+    //     that the old end effect (0.37–0.70 %) fails by 4–7×.
     let (b48, ..) = opening_run(true, 4.8e-3);
     let (bal, p_half, p_end, rise, m) = opening_run(true, 9.6e-3);
     let (r48, r96) = (b48.residual() / b48.injected, bal.residual() / bal.injected);
@@ -263,19 +267,20 @@ fn injection_into_a_slot_opening_at_the_matching_rate_keeps_pressure_and_volume(
         p_end - SIGMA0
     );
     assert!(r96.abs() < 5e-3);
-    assert!(((r48 * 48.0) / (r96 * 96.0) - 1.0).abs() < 0.1);
+    assert!(r48.abs() < 1e-3 && r96.abs() < 1e-3);
     assert!((p_end - p_half).abs() < 0.02 * rise);
 }
 
 #[test]
 fn tip_chamfers_with_velocity_gradients_cost_two_percent_of_the_swept_volume() {
     // The same with 45° end chamfers over 4 cells whose node velocities fall from v to 0 at
-    // the tips. The bounce-back links behind the walls take the velocity of the *nearest*
-    // boundary point, which on a steep face with a velocity gradient lies ~d·sin(angle) cells
-    // further towards the fast station: the lattice sweeps more than the geometry (measured
-    // +2.1 % of the injected volume, estimated 4 chamfers × 0.65 cell × v / (2v·60 cells) =
-    // 2.2 %), and the pressure drifts down. Pinned here at < 3 % as a known tip artefact of the
-    // lbm crate's link velocities (report: sample the wall velocity where the link crosses it).
+    // the tips. The lattice sweeps more than the geometry (measured +2.1 % of the injected
+    // volume) and the pressure drifts down. The links already take the wall velocity where
+    // they cross the boundary (which did not change this figure); the likely cause is the
+    // partial-cell solid velocity taken at the *nearest* boundary point, which on a steep face
+    // with a velocity gradient lies ~d·sin(angle) cells further towards the fast station
+    // (estimated 4 chamfers × 0.65 cell × v / (2v·60 cells) = 2.2 %). Pinned here at < 3 % as
+    // a known tip artefact of the lbm crate (not yet tested in isolation).
     let (bal, p_half, p_end, rise, _) = opening_run(false, 6.4e-3);
     let r = bal.residual() / bal.injected;
     println!(
@@ -476,8 +481,9 @@ fn in_a_coupling_cycle_the_lattice_clock_and_injected_volume_follow_the_cycle() 
     // calls run no lattice step and some one. References: the lattice clock stays within half
     // a lattice step of the cycle time, the volume injected on the lattice equals the cycle's
     // (up to the volume of calls still waiting for a step, < Q·Δt), and the volume balance of
-    // the opening slot holds as in the driven test (0.5 %; this slot is 64 cells: its end
-    // effect is 0.54 % in the driven test, so 1 % here).
+    // the opening slot holds as in the driven test (0.5 %; this slot is 64 cells; 1 % here
+    // dates from the former 0.54 % end effect, measured 0.045 % since the links take the
+    // wall velocity where they cross the boundary).
     let v = 5e-3;
     let q = 2.0 * v * 6.4e-3;
     let mut cfg = config(Region {

@@ -617,6 +617,45 @@ impl<T: Real> Lattice<T> {
         r.map(|(k, t, _)| (k, t)).unwrap_or((0, 0.0))
     }
 
+    /// Crossing of the segment f → p with the boundary of object `o` nearest to `f`
+    /// (edge, parameter t on the edge); edges searched in columns `c0..=c1`; ties to the
+    /// lowest edge index. `None` when no edge crosses.
+    fn link_crossing(
+        &self,
+        o: usize,
+        f: [f64; 2],
+        p: [f64; 2],
+        c0: usize,
+        c1: usize,
+    ) -> Option<(usize, f64)> {
+        let obj = &self.objects[o];
+        let cols = &self.col_edges[o];
+        let (dx, dy) = (p[0] - f[0], p[1] - f[1]);
+        let mut best: Option<(usize, f64, f64)> = None;
+        for c in c0..=c1.min(self.cfg.nx - 1) {
+            for &k in &cols[c] {
+                let k = k as usize;
+                let (a, b) = obj.edge(k);
+                let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+                let den = dx * ey - dy * ex;
+                if den == 0.0 {
+                    continue;
+                }
+                let (wx, wy) = (a[0] - f[0], a[1] - f[1]);
+                // f + s·d = a + t·e
+                let s = (wx * ey - wy * ex) / den;
+                let t = (wx * dy - wy * dx) / den;
+                if !(0.0..=1.0).contains(&s) || !(0.0..=1.0).contains(&t) {
+                    continue;
+                }
+                if best.is_none_or(|bb| s < bb.2 || (s == bb.2 && k < bb.0)) {
+                    best = Some((k, t, s));
+                }
+            }
+        }
+        best.map(|(k, t, _)| (k, t))
+    }
+
     /// Replaces all solid objects and recomputes the solid fractions of every cell.
     pub fn set_objects(&mut self, objects: Vec<SolidObject>) -> Result<GeometryUpdate, LbmError> {
         self.objects = objects;
@@ -1077,8 +1116,26 @@ impl<T: Real> Lattice<T> {
                     let (v, edge) = if (own as usize) < self.objects.len() {
                         let p = [sx as f64 + 0.5, sy as f64 + 0.5];
                         let (edge, t) = self.nearest_edge(own as usize, p, sx as usize, 2);
+                        // wall velocity where the link (fluid centre → solid centre) crosses
+                        // the boundary (so a wall with a velocity gradient moves the fluid at
+                        // the right station); the force stays booked to the nearest edge; a
+                        // link that wraps a periodic side keeps the nearest-point velocity
+                        let wrapped = out_x.is_some() || out_y.is_some();
+                        let f = [x as f64 + 0.5, y as f64 + 0.5];
+                        let cross = if wrapped {
+                            None
+                        } else {
+                            self.link_crossing(
+                                own as usize,
+                                f,
+                                p,
+                                x.min(sx as usize),
+                                x.max(sx as usize),
+                            )
+                        };
+                        let (ke, te) = cross.unwrap_or((edge, t));
                         (
-                            self.objects[own as usize].velocity_on_edge(edge, t),
+                            self.objects[own as usize].velocity_on_edge(ke, te),
                             edge as u32,
                         )
                     } else {
