@@ -24,6 +24,14 @@ pub fn gradients(p: [[f64; 2]; 3]) -> ([f64; 6], f64) {
     )
 }
 
+/// The 6 nodal displacements (u1, v1, u2, v2, u3, v3) of triangle `tri` from the flat
+/// displacement array `u` (2 entries per node).
+#[inline(always)]
+pub fn displacements(u: &[f64], tri: [u32; 3]) -> [f64; 6] {
+    let [a, b, c] = tri.map(|n| 2 * n as usize);
+    [u[a], u[a + 1], u[b], u[b + 1], u[c], u[c + 1]]
+}
+
 /// Strain (εxx, εyy, γxy) from element gradients and the 6 nodal displacements (u1,v1,u2,v2,u3,v3).
 #[inline(always)]
 pub fn strain(g: &[f64; 6], ue: &[f64; 6]) -> [f64; 3] {

@@ -1101,14 +1101,7 @@ impl<L: CohesiveLaw> Model<L> {
                 for (i, f) in fe.iter_mut().enumerate() {
                     let e = base + i;
                     let tri = conn[e];
-                    let ue = [
-                        u[2 * tri[0] as usize],
-                        u[2 * tri[0] as usize + 1],
-                        u[2 * tri[1] as usize],
-                        u[2 * tri[1] as usize + 1],
-                        u[2 * tri[2] as usize],
-                        u[2 * tri[2] as usize + 1],
-                    ];
+                    let ue = element::displacements(u, tri);
                     let g = &geo.grad(e);
                     let sig =
                         element::stress(d, element::strain(g, &ue), s0.map_or([0.0; 3], |s| s[e]));
@@ -1133,14 +1126,7 @@ impl<L: CohesiveLaw> Model<L> {
                 for (i, s) in se.iter_mut().enumerate() {
                     let e = c * CHUNK + i;
                     let tri = conn[e];
-                    let ue = [
-                        u[2 * tri[0] as usize],
-                        u[2 * tri[0] as usize + 1],
-                        u[2 * tri[1] as usize],
-                        u[2 * tri[1] as usize + 1],
-                        u[2 * tri[2] as usize],
-                        u[2 * tri[2] as usize + 1],
-                    ];
+                    let ue = element::displacements(u, tri);
                     *s = element::stress(
                         d,
                         element::strain(&geo.grad(e), &ue),

@@ -1171,19 +1171,7 @@ impl<T: Real> Lattice<T> {
     // ------------------------------------------------------------------ kernel
 
     fn ctx(&self) -> Ctx<'_, T> {
-        Ctx {
-            src: &self.f,
-            nx: self.cfg.nx,
-            ny: self.cfg.ny,
-            omega: self.omega,
-            omega_m: self.omega_m,
-            trt: matches!(self.cfg.collision, Collision::Trt { .. }),
-            force: self.cfg.body_force,
-            has_force: self.cfg.body_force != [0.0, 0.0],
-            dpx: self.cfg.pressure_drop_x,
-            sides: &self.cfg.sides,
-            op: self.cfg.operator,
-        }
+        Ctx::new(&self.f, &self.cfg, self.omega, self.omega_m)
     }
 
     /// Advances one time step (fused pull stream + collide, rows in parallel on the current
@@ -1194,19 +1182,8 @@ impl<T: Real> Lattice<T> {
     pub fn step(&mut self) -> Result<(), LbmError> {
         let nx = self.cfg.nx;
         {
-            let ctx = Ctx {
-                src: &self.f,
-                nx,
-                ny: self.cfg.ny,
-                omega: self.omega,
-                omega_m: self.omega_m,
-                trt: matches!(self.cfg.collision, Collision::Trt { .. }),
-                force: self.cfg.body_force,
-                has_force: self.cfg.body_force != [0.0, 0.0],
-                dpx: self.cfg.pressure_drop_x,
-                sides: &self.cfg.sides,
-                op: self.cfg.operator,
-            };
+            // Field-wise borrows (not `self.ctx()`), so `self.g` and `self.plan` stay mutable.
+            let ctx = Ctx::new(&self.f, &self.cfg, self.omega, self.omega_m);
             self.g
                 .par_chunks_mut(9 * nx)
                 .zip(self.plan.par_iter_mut())
@@ -1617,6 +1594,25 @@ struct Ctx<'a, T: Real> {
     dpx: f64,
     sides: &'a [Bc; 4],
     op: SolidOperator,
+}
+
+impl<'a, T: Real> Ctx<'a, T> {
+    /// The read-only kernel context from the source distributions and the configuration.
+    fn new(src: &'a [T], cfg: &'a Config, omega: f64, omega_m: f64) -> Self {
+        Ctx {
+            src,
+            nx: cfg.nx,
+            ny: cfg.ny,
+            omega,
+            omega_m,
+            trt: matches!(cfg.collision, Collision::Trt { .. }),
+            force: cfg.body_force,
+            has_force: cfg.body_force != [0.0, 0.0],
+            dpx: cfg.pressure_drop_x,
+            sides: &cfg.sides,
+            op: cfg.operator,
+        }
+    }
 }
 
 #[inline(always)]
