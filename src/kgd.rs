@@ -48,7 +48,7 @@ use hydrofrac_coupling::{
 use hydrofrac_fem::{
     Constraint, Dof, ExtrinsicOptions, FemError, InsertionCriterion, Model, StrengthField,
 };
-use hydrofrac_lubrication::{CellState, Fluid, FrontModel};
+use hydrofrac_lubrication::{CellState, Fluid, FrontModel, StabilisationKind};
 use hydrofrac_ppr::{PprLaw, PprParameters};
 use hydrofrac_topo::generate::GradedRectangle;
 use hydrofrac_topo::{FacetId, FacetKind, TopoError};
@@ -289,12 +289,6 @@ impl KgdScene {
                 });
             }
         }
-        if spec.numerics.lockstep && spec.numerics.mass_damping > 0.0 {
-            return Err(KgdError::Unsupported {
-                key: "numerics.mass_damping",
-                reason: "lockstep coupling: the fluid's prediction and compliance assume an undamped solid step (with damping the loop diverges); set numerics.lockstep = false or mass_damping = 0",
-            });
-        }
         let mesh = GradedRectangle {
             width: spec.mesh.width,
             height: spec.mesh.height,
@@ -410,14 +404,7 @@ impl KgdScene {
         let solid = FemSolid::new(model, well_node, spec.numerics.step_refresh)?;
         // lockstep: the prediction covers one step, exact for the bulk with 2 rings
         let solid = if spec.numerics.lockstep {
-            let held: Vec<(FacetId, f64)> = if p_w > 0.0 {
-                crack_now.iter().map(|&f| (f, p_w + sigma0)).collect()
-            } else {
-                vec![]
-            };
-            solid
-                .with_prediction_depth(2)
-                .with_central_difference_loads(&held)
+            solid.with_prediction_depth(2).with_rekicked_loads()
         } else {
             solid
         };
@@ -437,7 +424,13 @@ impl KgdScene {
             FrontModel::ZeroLag
         };
         let fluid = LubricationFluid::new(fluid, front, max_step, false)?
+            .with_station_cells(spec.numerics.station_cells)
             .with_pressure_stabilisation(spec.numerics.pressure_stabilisation)
+            .with_stabilisation_kind(if spec.numerics.fourth_difference_stabilisation {
+                StabilisationKind::FourthDifference
+            } else {
+                StabilisationKind::Jump
+            })
             .fill_initial_crack(p_w + sigma0);
         let schedule = if spec.injection.shut_in_time < t_end {
             InjectionSchedule::constant_then_shut_in(q0, spec.injection.shut_in_time)?
@@ -669,28 +662,55 @@ impl KgdScene {
         // place them by arc length from the well (the path is straight and fixed, y = 0)
         let ps = sv.station_pressures();
         let st = &sv.config().stations;
-        let kw = match sv.config().well {
-            hydrofrac_lubrication::Well::Station(k) => k,
-            _ => 0,
+        let (kw, cell_well) = match sv.config().well {
+            hydrofrac_lubrication::Well::Station(k) => (k, false),
+            hydrofrac_lubrication::Well::Cell(k) => (k, true),
+            _ => (0, false),
         };
-        let rel: Vec<f64> = st.iter().map(|s| s - st[kw]).collect();
-        let p: Vec<f64> = xs
-            .iter()
-            .map(|&x| {
-                let d = x - xs[ws];
-                match rel.iter().position(|&r| r >= d - 1e-12 * self.h) {
-                    Some(0) if (rel[0] - d).abs() > 1e-9 * self.h => f64::NAN,
-                    Some(i) if (rel[i] - d).abs() <= 1e-9 * self.h => ps[i] - self.sigma0,
-                    Some(i) => {
-                        let th = (d - rel[i - 1]) / (rel[i] - rel[i - 1]);
-                        ps[i - 1] + th * (ps[i] - ps[i - 1]) - self.sigma0
+        // arc length of the well in the fluid's coordinates
+        let s_well = if cell_well {
+            sv.cell_centres()[kw]
+        } else {
+            st[kw]
+        };
+        let rel: Vec<f64> = st.iter().map(|s| s - s_well).collect();
+        let cells_p = sv.cell_pressures();
+        let rel_c: Vec<f64> = sv.cell_centres().iter().map(|s| s - s_well).collect();
+        let p: Vec<f64> = if cell_well {
+            // station-centred cells: the pressure unknowns sit on the stations
+            xs.iter()
+                .map(|&x| {
+                    let d = x - xs[ws];
+                    match rel_c.iter().position(|&r| r >= d - 1e-9 * self.h) {
+                        Some(i) if (rel_c[i] - d).abs() <= 1e-9 * self.h => {
+                            cells_p[i] - self.sigma0
+                        }
+                        Some(0) | None => f64::NAN,
+                        Some(i) => {
+                            let th = (d - rel_c[i - 1]) / (rel_c[i] - rel_c[i - 1]);
+                            cells_p[i - 1] + th * (cells_p[i] - cells_p[i - 1]) - self.sigma0
+                        }
                     }
-                    None => f64::NAN,
-                }
-            })
-            .collect();
+                })
+                .collect()
+        } else {
+            xs.iter()
+                .map(|&x| {
+                    let d = x - xs[ws];
+                    match rel.iter().position(|&r| r >= d - 1e-12 * self.h) {
+                        Some(0) if (rel[0] - d).abs() > 1e-9 * self.h => f64::NAN,
+                        Some(i) if (rel[i] - d).abs() <= 1e-9 * self.h => ps[i] - self.sigma0,
+                        Some(i) => {
+                            let th = (d - rel[i - 1]) / (rel[i] - rel[i - 1]);
+                            ps[i - 1] + th * (ps[i] - ps[i - 1]) - self.sigma0
+                        }
+                        None => f64::NAN,
+                    }
+                })
+                .collect()
+        };
         smp.inlet_aperture = w[ws];
-        smp.inlet_pressure = ps[kw] - self.sigma0;
+        smp.inlet_pressure = if cell_well { cells_p[kw] } else { ps[kw] } - self.sigma0;
         // the two wings: stations ws → 0 and ws → m−1
         let wings: [Vec<usize>; 2] = [(0..=ws).rev().collect(), (ws..m).collect()];
         let w_min = 0.02 * w[ws].max(0.0);
@@ -745,8 +765,8 @@ impl KgdScene {
         // fluid front from the solver's arc lengths
         let (f0, f1) = sv.fronts();
         let ff = [
-            f0.map(|s| st[kw] - s).unwrap_or(0.0),
-            f1.map(|s| s - st[kw]).unwrap_or(0.0),
+            f0.map(|s| s_well - s).unwrap_or(0.0),
+            f1.map(|s| s - s_well).unwrap_or(0.0),
         ];
         smp.half_length = 0.5 * (tip[0] + tip[1]);
         smp.cohesive_tip = 0.5 * (coh[0] + coh[1]);

@@ -97,11 +97,11 @@ fn one_and_two_threads_give_identical_histories() {
     assert_eq!(a, b, "histories must agree bit for bit");
 }
 
-/// Lockstep + central-difference loads remove the period-2 pressure alternation that velocity
-/// Verlet's split load kick leaves unconstrained (P_k = −P_{k−1} moves no face): before
-/// breakdown, a constant injection into the open slot must raise the inlet pressure at every
-/// fluid step (measured: monotone; with the fluid's pressure held directly as the load it
-/// alternated by ±10 kPa from the second step on).
+/// Lockstep + rekicked loads remove the period-2 pressure alternation that velocity Verlet's
+/// split load kick leaves unconstrained (P_k = −P_{k−1} moves no face): before breakdown, a
+/// constant injection into the open slot must raise the inlet pressure at every fluid step
+/// (measured: monotone; with the fluid's pressure held directly as the load it alternated by
+/// ±10 kPa from the second step on).
 #[test]
 fn lockstep_pressurisation_is_monotone_before_breakdown() {
     let mut s = scene_a();
@@ -134,16 +134,21 @@ fn lockstep_pressurisation_is_monotone_before_breakdown() {
 }
 
 #[test]
-fn damping_with_lockstep_is_rejected() {
+fn negative_mass_damping_names_its_key() {
+    // lockstep with the rekicked loads takes mass damping (its prediction and compliance
+    // include it); a negative coefficient is rejected with its key
     let mut s = scene_a();
-    s.numerics.mass_damping = 100.0;
-    assert!(matches!(
-        KgdScene::new(&s),
-        Err(KgdError::Unsupported {
-            key: "numerics.mass_damping",
-            ..
-        })
-    ));
+    assert!(s.numerics.lockstep && s.numerics.mass_damping > 0.0);
+    s.numerics.mass_damping = -1.0;
+    match KgdScene::new(&s) {
+        Err(KgdError::Scene(SceneError::Parameter { key, .. })) => {
+            assert_eq!(key, "numerics.mass_damping")
+        }
+        other => panic!(
+            "expected a numerics.mass_damping error, got {:?}",
+            other.err()
+        ),
+    }
 }
 
 /// The history's solid volume (∫w over the exported crack path, openings along the path's left

@@ -157,6 +157,13 @@ pub struct CrackLoads {
     pub upper: Vec<[f64; 2]>,
     /// One traction per segment of the lower face.
     pub lower: Vec<[f64; 2]>,
+    /// Optional concentrated forces per unit depth (N/m, global axes) on the upper face's
+    /// stations, one per station, added to the segment tractions (empty: none). A fluid whose
+    /// pressure unknowns sit on the stations (dual cells) hands its load this way, lumped:
+    /// p_k × (tributary length) along the station's normal.
+    pub upper_nodal: Vec<[f64; 2]>,
+    /// Optional concentrated forces per unit depth (N/m) on the lower face's stations.
+    pub lower_nodal: Vec<[f64; 2]>,
 }
 
 /// Loads of the fluid on every crack.
@@ -176,6 +183,8 @@ impl FaceLoads {
                 .map(|c| CrackLoads {
                     upper: vec![[0.0; 2]; c.upper.len().saturating_sub(1)],
                     lower: vec![[0.0; 2]; c.lower.len().saturating_sub(1)],
+                    upper_nodal: vec![],
+                    lower_nodal: vec![],
                 })
                 .collect(),
         }
@@ -183,16 +192,23 @@ impl FaceLoads {
     /// Whether the two have the same shape.
     pub fn same_shape(&self, o: &Self) -> bool {
         self.cracks.len() == o.cracks.len()
-            && self
-                .cracks
-                .iter()
-                .zip(&o.cracks)
-                .all(|(a, b)| a.upper.len() == b.upper.len() && a.lower.len() == b.lower.len())
+            && self.cracks.iter().zip(&o.cracks).all(|(a, b)| {
+                a.upper.len() == b.upper.len()
+                    && a.lower.len() == b.lower.len()
+                    && a.upper_nodal.len() == b.upper_nodal.len()
+                    && a.lower_nodal.len() == b.lower_nodal.len()
+            })
     }
     /// self ← s·self.
     pub(crate) fn scale(&mut self, s: f64) {
         for a in &mut self.cracks {
-            for x in a.upper.iter_mut().chain(a.lower.iter_mut()) {
+            for x in a
+                .upper
+                .iter_mut()
+                .chain(a.lower.iter_mut())
+                .chain(a.upper_nodal.iter_mut())
+                .chain(a.lower_nodal.iter_mut())
+            {
                 x[0] *= s;
                 x[1] *= s;
             }
@@ -206,6 +222,8 @@ impl FaceLoads {
                 .iter_mut()
                 .zip(&b.upper)
                 .chain(a.lower.iter_mut().zip(&b.lower))
+                .chain(a.upper_nodal.iter_mut().zip(&b.upper_nodal))
+                .chain(a.lower_nodal.iter_mut().zip(&b.lower_nodal))
             {
                 x[0] = alpha * x[0] + beta * y[0];
                 x[1] = alpha * x[1] + beta * y[1];
@@ -223,6 +241,10 @@ impl FaceLoads {
                     r[0] += tk[0] * len;
                     r[1] += tk[1] * len;
                 }
+            }
+            for f in l.upper_nodal.iter().chain(&l.lower_nodal) {
+                r[0] += f[0];
+                r[1] += f[1];
             }
         }
         r
@@ -261,6 +283,25 @@ impl PressureReference {
                 let n = c.lower.segment_left_normal(k);
                 t[0] += sigma0 * n[0];
                 t[1] += sigma0 * n[1];
+            }
+            // concentrated loads: the nodal equivalent of a uniform σ0 on the adjacent segments
+            for (nodal, face, sign) in [
+                (&mut l.upper_nodal, &c.upper, -1.0),
+                (&mut l.lower_nodal, &c.lower, 1.0),
+            ] {
+                let m = face.len();
+                if nodal.len() != m {
+                    continue;
+                }
+                for j in 0..m.saturating_sub(1) {
+                    let (a, bb) = (face.positions[j], face.positions[j + 1]);
+                    let len = ((bb[0] - a[0]).powi(2) + (bb[1] - a[1]).powi(2)).sqrt();
+                    let n = face.segment_left_normal(j);
+                    for k in [j, j + 1] {
+                        nodal[k][0] += sign * sigma0 * 0.5 * len * n[0];
+                        nodal[k][1] += sign * sigma0 * 0.5 * len * n[1];
+                    }
+                }
             }
         }
     }

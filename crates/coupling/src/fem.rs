@@ -85,6 +85,8 @@ pub struct FemSolid<L: CohesiveLaw> {
     /// names the list), with the reference left normal of each facet: loads computed on an
     /// earlier boundary are mapped onto the facets they were computed for.
     lists: BTreeMap<usize, (Vec<FacetId>, Vec<[f64; 2]>)>,
+    /// The face node ids (upper, lower) of every exported boundary, by station count.
+    node_lists: BTreeMap<usize, (Vec<NodeId>, Vec<NodeId>)>,
     dropped_shear: f64,
     ring_depth: usize,
     ring: Ring,
@@ -93,6 +95,8 @@ pub struct FemSolid<L: CohesiveLaw> {
     /// External nodal force before the last `apply_loads` (the nodal force of L_{k−1} while
     /// L_k is held).
     fe_before: Vec<f64>,
+    /// Rekicked loads (lockstep): each new load set acts over the whole coming step.
+    rekick: bool,
 }
 
 /// The elements within `depth` element rings of the crack-face nodes, for the free-motion
@@ -132,11 +136,13 @@ impl<L: CohesiveLaw> FemSolid<L> {
             estimates: 1,
             cache: CrackCache::default(),
             lists: BTreeMap::new(),
+            node_lists: BTreeMap::new(),
             dropped_shear: 0.0,
             ring_depth: 4,
             ring: Ring::default(),
             held: None,
             fe_before: vec![],
+            rekick: false,
         };
         s.refresh_cache();
         Ok(s)
@@ -172,6 +178,59 @@ impl<L: CohesiveLaw> FemSolid<L> {
         self.held = Some(initial.iter().copied().collect());
         self.fe_before = self.model.external_force().to_vec();
         self
+    }
+
+    /// Rekicked loads, for a cycle in lockstep (one solid step per fluid step); the
+    /// replacement of [`FemSolid::with_central_difference_loads`].
+    ///
+    /// Each [`SolidModel::apply_loads`] sets the fluid's pressure P_k and re-applies the last
+    /// step's closing half-kick with it ([`Model::rekick_load_change`]), so P_k is the load of
+    /// the whole coming step: x_{k+1} − 2x_k + x_{k−1} = h²M⁻¹(F(x_k) + P_k) (with mass
+    /// damping c: the response to a load change is h²/(1 + ch/2) per unit m⁻¹). The free
+    /// prediction holds P_{k−1}; unlike the central-difference loads no load sequence rings
+    /// and the full-step velocities (kinetic energy, damping) are those of the leapfrog.
+    pub fn with_rekicked_loads(mut self) -> Self {
+        self.held = None;
+        self.rekick = true;
+        self
+    }
+
+    /// Concentrated face-node loads (`CrackLoads::upper_nodal` / `lower_nodal`): they replace
+    /// every facet pressure and nodal force the model held (the segment tractions must be 0).
+    fn apply_nodal_loads(&mut self, l: &crate::CrackLoads) -> Result<(), FemAdapterError> {
+        let m = l.upper_nodal.len();
+        let Some((up, lo)) = self.node_lists.get(&m).filter(|_| l.lower_nodal.len() == m) else {
+            return Err(FemAdapterError::Loads {
+                reason: "one nodal force per station and face of an exported boundary expected",
+            });
+        };
+        if l.upper
+            .iter()
+            .chain(&l.lower)
+            .any(|t| t[0] != 0.0 || t[1] != 0.0)
+        {
+            return Err(FemAdapterError::Loads {
+                reason: "nodal loads with non-zero segment tractions are not supported",
+            });
+        }
+        let th = self.model.material().thickness();
+        let list: Vec<(NodeId, [f64; 2])> = up
+            .iter()
+            .zip(&l.upper_nodal)
+            .chain(lo.iter().zip(&l.lower_nodal))
+            .map(|(&n, f)| (n, [f[0] * th, f[1] * th]))
+            .collect();
+        self.fe_before.clear();
+        self.fe_before
+            .extend_from_slice(self.model.external_force());
+        self.model.clear_facet_pressures();
+        self.model.set_nodal_forces(&list)?;
+        if self.rekick {
+            let before = std::mem::take(&mut self.fe_before);
+            self.model.rekick_load_change(&before, self.dt)?;
+            self.fe_before = before;
+        }
+        Ok(())
     }
 
     /// The wrapped model.
@@ -283,6 +342,10 @@ impl<L: CohesiveLaw> FemSolid<L> {
             .collect();
         self.lists
             .insert(cache.facets.len(), (cache.facets.clone(), normals));
+        self.node_lists.insert(
+            cache.upper.len(),
+            (cache.upper.clone(), cache.lower.clone()),
+        );
         self.cache = cache;
         self.build_ring();
     }
@@ -435,6 +498,11 @@ impl<L: CohesiveLaw> FemSolid<L> {
             }
         };
         let minv: Vec<f64> = r.nodes.iter().map(|&g| 1.0 / m[g]).collect();
+        let cd = if self.rekick {
+            self.model.mass_damping()
+        } else {
+            0.0
+        };
         let mut du = vec![[0.0; 2]; nl];
         let mut vel: Vec<[f64; 2]> = r.nodes.iter().map(|&g| [v[2 * g], v[2 * g + 1]]).collect();
         let mut force = f_first;
@@ -443,7 +511,7 @@ impl<L: CohesiveLaw> FemSolid<L> {
             for i in 0..nl {
                 for c in 0..2 {
                     if free[i][c] {
-                        vel[i][c] += 0.5 * h * force[i][c] * minv[i];
+                        vel[i][c] += 0.5 * h * (force[i][c] * minv[i] - cd * vel[i][c]);
                         du[i][c] += h * vel[i][c];
                     } else {
                         vel[i][c] = 0.0;
@@ -477,7 +545,8 @@ impl<L: CohesiveLaw> FemSolid<L> {
             for i in 0..nl {
                 for c in 0..2 {
                     if free[i][c] {
-                        vel[i][c] += 0.5 * h * force[i][c] * minv[i];
+                        vel[i][c] =
+                            (vel[i][c] + 0.5 * h * force[i][c] * minv[i]) / (1.0 + 0.5 * h * cd);
                     }
                 }
             }
@@ -628,8 +697,18 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
 
     fn response_time2(&self, h: f64, theta: &[f64]) -> f64 {
         let n = theta.len();
-        let lag = if self.held.is_some() { 0.0 } else { 0.5 };
-        h * h
+        let lag = if self.held.is_some() || self.rekick {
+            0.0
+        } else {
+            0.5
+        };
+        let damp = if self.rekick {
+            1.0 / (1.0 + 0.5 * h * self.model.mass_damping())
+        } else {
+            1.0
+        };
+        damp * h
+            * h
             * theta
                 .iter()
                 .enumerate()
@@ -641,6 +720,9 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
         let Some(l) = loads.cracks.first() else {
             return Ok(());
         };
+        if !l.upper_nodal.is_empty() || !l.lower_nodal.is_empty() {
+            return self.apply_nodal_loads(l);
+        }
         let nf = l.upper.len();
         let Some((facets, normals)) = self.lists.get(&nf).filter(|_| l.lower.len() == nf) else {
             return Err(FemAdapterError::Loads {
@@ -656,6 +738,16 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
             let sl = (-tl[0] * n[1] + tl[1] * n[0]).abs();
             self.dropped_shear = self.dropped_shear.max(su).max(sl);
             list.push((facets[k], p));
+        }
+        if self.rekick {
+            self.fe_before.clear();
+            self.fe_before
+                .extend_from_slice(self.model.external_force());
+            self.model.set_facet_pressures(&list)?;
+            let before = std::mem::take(&mut self.fe_before);
+            self.model.rekick_load_change(&before, self.dt)?;
+            self.fe_before = before;
+            return Ok(());
         }
         if let Some(held) = self.held.as_mut() {
             self.fe_before.clear();

@@ -17,7 +17,8 @@
 
 use crate::{FaceLoads, FluidModel, FluidStep, SolidBoundary};
 use hydrofrac_lubrication::{
-    Fluid, FrontModel, Geometry, LubricationConfig, LubricationError, LubricationSolver, Well,
+    Fluid, FrontModel, Geometry, LubricationConfig, LubricationError, LubricationSolver,
+    StabilisationKind, Well,
 };
 use thiserror::Error;
 
@@ -46,6 +47,11 @@ pub struct LubricationFluid {
     half_model: bool,
     use_compliance: bool,
     pressure_stabilisation: f64,
+    stabilisation_kind: StabilisationKind,
+    station_cells: bool,
+    normals: Vec<[f64; 2]>,
+    tributary: Vec<f64>,
+    shared: Vec<bool>,
     solver: Option<LubricationSolver>,
     crack: usize,
     keys: Vec<[(usize, usize); 2]>,
@@ -78,6 +84,11 @@ impl LubricationFluid {
             half_model,
             use_compliance: true,
             pressure_stabilisation: 0.0,
+            stabilisation_kind: StabilisationKind::Jump,
+            station_cells: false,
+            normals: vec![],
+            tributary: vec![],
+            shared: vec![],
             solver: None,
             crack: 0,
             keys: vec![],
@@ -98,6 +109,32 @@ impl LubricationFluid {
     pub fn with_pressure_stabilisation(mut self, beta: f64) -> Self {
         self.pressure_stabilisation = beta;
         self
+    }
+    /// The form of the stabilisation flux (default `StabilisationKind::Jump`; see
+    /// `LubricationConfig::stabilisation_kind`).
+    pub fn with_stabilisation_kind(mut self, kind: StabilisationKind) -> Self {
+        self.stabilisation_kind = kind;
+        self
+    }
+    /// Station-centred cells (default false: one cell per face segment).
+    ///
+    /// With `true` each station k of the faces owns the dual cell between the midpoints of its
+    /// two segments (half cells at the path ends), whose aperture is the station's opening,
+    /// whose pressure acts on the station's two face nodes as lumped forces ±p_k ℓ_k n_k
+    /// (ℓ_k the tributary length, n_k the mid-line normal; `CrackLoads::upper_nodal`), and whose
+    /// compliance to the explicit solid is diagonal, c_k = τ²(1/m₊ + 1/m₋) ℓ_k. The pressure
+    /// unknowns then sit where the solid's displacements are: no pressure mode is invisible to
+    /// the solid (with segment cells and the FEM's half-and-half facet loads the cell
+    /// checkerboard is, and needs [`LubricationFluid::with_pressure_stabilisation`]). The well
+    /// is the well station's cell ([`Well::Cell`]). Transmissivity between two cells: the
+    /// cubic law of each half cell at its station's aperture, in series.
+    pub fn with_station_cells(mut self, on: bool) -> Self {
+        self.station_cells = on;
+        self
+    }
+    /// Whether the cells are centred on the stations.
+    pub fn station_cells(&self) -> bool {
+        self.station_cells
     }
     /// Fills the initial crack with fluid at pressure `p` (Pa) at the first geometry update.
     pub fn fill_initial_crack(mut self, p: f64) -> Self {
@@ -181,6 +218,24 @@ impl FluidModel for LubricationFluid {
             ];
             self.apertures.push(g[0] * n[0] + g[1] * n[1]);
         }
+        // station-cell bookkeeping: mid-line normals, tributary lengths, shared (tip) nodes
+        self.normals.clear();
+        self.tributary.clear();
+        self.shared.clear();
+        for k in 0..m {
+            let (a, bb) = (mid[k.saturating_sub(1)], mid[(k + 1).min(m - 1)]);
+            let (tx, ty) = (bb[0] - a[0], bb[1] - a[1]);
+            let tl = (tx * tx + ty * ty).sqrt();
+            self.normals.push(if tl > 0.0 {
+                [-ty / tl, tx / tl]
+            } else {
+                [0.0, 1.0]
+            });
+            let lo = if k > 0 { s[k] - s[k - 1] } else { 0.0 };
+            let hi = if k + 1 < m { s[k + 1] - s[k] } else { 0.0 };
+            self.tributary.push(0.5 * (lo + hi));
+            self.shared.push(u.node_ids[k] == l.node_ids[k]);
+        }
         self.compliance.clear();
         self.inverse_masses.clear();
         if u.inverse_masses.len() == m && l.inverse_masses.len() == m {
@@ -214,29 +269,59 @@ impl FluidModel for LubricationFluid {
                     reason: "half model: the well must be station 0",
                 });
             }
+            (false, Some(k)) if self.station_cells => Well::Cell(k),
             (false, Some(k)) => Well::Station(k),
             (false, None) => Well::None,
         };
+        // the path's cell boundaries: the stations, or the segment midpoints (station cells)
+        let s = if self.station_cells {
+            let mut b = Vec::with_capacity(m + 1);
+            b.push(s[0]);
+            for k in 1..m {
+                b.push(0.5 * (s[k - 1] + s[k]));
+            }
+            b.push(s[m - 1]);
+            b
+        } else {
+            s
+        };
         // a cell is identified by its upper or its lower face segment: when a tip node is
         // duplicated by an insertion, one of the two faces keeps both of its ids
-        let keys: Vec<[(usize, usize); 2]> = (0..m - 1)
-            .map(|k| {
-                [
-                    (u.node_ids[k], u.node_ids[k + 1]),
-                    (l.node_ids[k], l.node_ids[k + 1]),
-                ]
-            })
-            .collect();
+        let keys: Vec<[(usize, usize); 2]> = if self.station_cells {
+            (0..m)
+                .map(|k| {
+                    [
+                        (u.node_ids[k], u.node_ids[k]),
+                        (l.node_ids[k], l.node_ids[k]),
+                    ]
+                })
+                .collect()
+        } else {
+            (0..m - 1)
+                .map(|k| {
+                    [
+                        (u.node_ids[k], u.node_ids[k + 1]),
+                        (l.node_ids[k], l.node_ids[k + 1]),
+                    ]
+                })
+                .collect()
+        };
         match self.solver.as_mut() {
             None => {
                 let cfg = LubricationConfig {
                     front: self.front,
                     pressure_stabilisation: self.pressure_stabilisation,
+                    stabilisation_kind: self.stabilisation_kind,
                     ..LubricationConfig::new(s, self.fluid, well)
                 };
                 let mut sv = LubricationSolver::new(cfg)?;
                 if let Some(p) = self.pending_fill.take() {
-                    sv.fill(&Geometry::stations(&self.apertures), p)?;
+                    let g = if self.station_cells {
+                        Geometry::cells(&self.apertures)
+                    } else {
+                        Geometry::stations(&self.apertures)
+                    };
+                    sv.fill(&g, p)?;
                 }
                 self.solver = Some(sv);
             }
@@ -264,7 +349,11 @@ impl FluidModel for LubricationFluid {
                 reason: "advance before update_geometry",
             });
         };
-        let g = Geometry::stations(&self.apertures);
+        let g = if self.station_cells {
+            Geometry::cells(&self.apertures)
+        } else {
+            Geometry::stations(&self.apertures)
+        };
         let g = if self.compliance.is_empty() {
             g
         } else {
@@ -281,6 +370,27 @@ impl FluidModel for LubricationFluid {
         };
         let p = sv.cell_pressures();
         let l = &mut out.cracks[self.crack];
+        if self.station_cells {
+            let m = c.upper.len();
+            if p.len() != m || self.normals.len() != m || c.lower.len() != m {
+                return Err(LubricationAdapterError::Faces {
+                    crack: self.crack,
+                    reason: "faces changed since the last geometry update",
+                });
+            }
+            l.upper_nodal = vec![[0.0; 2]; m];
+            l.lower_nodal = vec![[0.0; 2]; m];
+            for (k, &pk) in p.iter().enumerate() {
+                if self.shared[k] {
+                    continue; // equal and opposite on one node: no net force
+                }
+                let f = pk * self.tributary[k];
+                let n = self.normals[k];
+                l.upper_nodal[k] = [f * n[0], f * n[1]];
+                l.lower_nodal[k] = [-f * n[0], -f * n[1]];
+            }
+            return Ok(out);
+        }
         if l.upper.len() != p.len() || l.lower.len() != p.len() {
             return Err(LubricationAdapterError::Faces {
                 crack: self.crack,

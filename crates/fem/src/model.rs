@@ -217,6 +217,7 @@ pub struct Model<L: CohesiveLaw> {
     absorb: Vec<(u32, [f64; 3])>,
     velocity_ramp: f64,
     // time and bookkeeping
+    last_dt: f64,
     time: f64,
     steps: u64,
     energies: Energies,
@@ -272,6 +273,7 @@ impl<L: CohesiveLaw> Model<L> {
             tractions: BTreeMap::new(),
             body: [0.0; 2],
             mass_damping: 0.0,
+            last_dt: 0.0,
             absorbing_facets: vec![],
             absorb: vec![],
             velocity_ramp: 0.0,
@@ -677,6 +679,23 @@ impl<L: CohesiveLaw> Model<L> {
         Ok(())
     }
 
+    /// Replaces every nodal force by `list` (node, force in N; a node listed twice gets the
+    /// sum), refreshing the external force once. All entries are checked before any is set.
+    pub fn set_nodal_forces(&mut self, list: &[(NodeId, [f64; 2])]) -> Result<(), FemError> {
+        for &(node, f) in list {
+            self.check_node(node as usize)?;
+            finite("force_x", f[0])?;
+            finite("force_y", f[1])?;
+        }
+        self.f_user.iter_mut().for_each(|x| *x = 0.0);
+        for &(node, f) in list {
+            self.f_user[2 * node as usize] += f[0];
+            self.f_user[2 * node as usize + 1] += f[1];
+        }
+        self.refresh_external();
+        Ok(())
+    }
+
     /// Removes every nodal force.
     pub fn clear_nodal_forces(&mut self) {
         self.f_user.iter_mut().for_each(|x| *x = 0.0);
@@ -799,6 +818,68 @@ impl<L: CohesiveLaw> Model<L> {
     /// Mass-proportional damping C = c M (c in 1/s; critical for a mode ω at c = 2ω).
     pub fn set_mass_damping(&mut self, c: f64) -> Result<(), FemError> {
         self.mass_damping = non_negative("mass_damping", c)?;
+        Ok(())
+    }
+
+    /// The mass-proportional damping coefficient c (1/s) of [`Model::set_mass_damping`].
+    pub fn mass_damping(&self) -> f64 {
+        self.mass_damping
+    }
+
+    /// The size of the last step taken (s; 0 before the first step).
+    pub fn last_time_step(&self) -> f64 {
+        self.last_dt
+    }
+
+    /// Re-applies the closing half-kick of the last step with the external loads set since it
+    /// ended: on every free dof (absorbing-boundary nodes excepted),
+    /// v += (Δt/2)(f_ext − `f_before`)/m ÷ (1 + cΔt/2), with `f_before` the nodal external
+    /// forces ([`Model::external_force`]) read before the new loads were set, Δt = `dt` (the
+    /// step size of the leapfrog: the last step's, or at a start the coming step's) and c the
+    /// mass damping.
+    ///
+    /// Velocity Verlet kicks each step with half the old and half the new load, so a load
+    /// L_n set between steps n − 1 and n acts on the positions as ½(L_{n−1} + L_n):
+    /// x_{n+1} − 2x_n + x_{n−1} = Δt² M⁻¹(F(x_n) + ½L_{n−1} + ½L_n). After this call the step
+    /// is the leapfrog of the new load, x_{n+1} − 2x_n + x_{n−1} = Δt² M⁻¹(F(x_n) + L_n)
+    /// (undamped), which is what a partner that solves for L_n from the end-of-step positions
+    /// (an implicit fluid) assumes. The kinetic-energy change is booked as external work, so
+    /// the energy balance stays closed.
+    ///
+    /// Errors: `f_before` not of length 2 × nodes ([`FemError::Length`]); `dt` negative or not
+    /// finite.
+    pub fn rekick_load_change(&mut self, f_before: &[f64], dt: f64) -> Result<(), FemError> {
+        non_negative("dt", dt)?;
+        let n = 2 * self.num_nodes();
+        if f_before.len() != n {
+            return Err(FemError::Length {
+                field: "f_before",
+                len: f_before.len(),
+                expected: n,
+            });
+        }
+        let h = 0.5 * dt;
+        let denom = 1.0 + h * self.mass_damping;
+        let mut skip = vec![false; n / 2];
+        for &(a, _) in &self.absorb {
+            skip[a as usize] = true;
+        }
+        let mut dk = 0.0;
+        for i in 0..n {
+            if self.cons[i] != Constraint::Free || skip[i / 2] {
+                continue;
+            }
+            let m = self.mass[i / 2];
+            let v0 = self.v[i];
+            self.v[i] = v0 + h * (self.f_ext[i] - f_before[i]) / (m * denom);
+            dk += 0.5 * m * (self.v[i] * self.v[i] - v0 * v0);
+            if let Some(g) = self.g_prev.get_mut(i) {
+                *g += self.f_ext[i] - f_before[i];
+            }
+        }
+        let e = &mut self.energies;
+        e.external_work += dk;
+        e.kinetic += dk;
         Ok(())
     }
 
@@ -1545,6 +1626,7 @@ impl<L: CohesiveLaw> Model<L> {
             self.u[i] += dt * vh[i];
         }
         self.time += dt;
+        self.last_dt = dt;
         self.steps += 1;
         // 3. forces at u_{n+1}, insertion
         self.compute_bulk_forces();

@@ -236,3 +236,58 @@ fn fused_internal_force_equals_two_pass_bit_for_bit() {
     let b = check(&mut s, 2);
     assert_eq!(a, b);
 }
+
+/// `rekick_load_change` turns velocity Verlet's half-old/half-new load split into the leapfrog
+/// of the new load: with a load L set between steps n−1 and n (and re-kicked),
+/// x_{n+1} − 2x_n + x_{n−1} = Δt² M⁻¹ (F(x_n) + L) on every free dof (undamped), where the
+/// un-kicked step gives Δt² M⁻¹ (F(x_n) + ½L_old + ½L). Checked against two runs that differ
+/// only in the re-kick.
+#[test]
+fn rekicked_load_acts_over_the_whole_step() {
+    let make = || {
+        let mesh = grid(1.0, 1.0, 4, 4, 0.0, 1.0, 1);
+        let mut m =
+            Model::new(mesh, steel(), BilinearLaw::new(1e6, 1e6, 1.0, 0.1).unwrap()).unwrap();
+        for i in 0..=4 {
+            let n = common::grid_node(4, i, 0);
+            m.set_constraint(n, Dof::X, Constraint::Fixed).unwrap();
+            m.set_constraint(n, Dof::Y, Constraint::Fixed).unwrap();
+        }
+        m
+    };
+    let top = common::grid_node(4, 2, 4);
+    let dt = 0.5 * make().stable_time_step().limit;
+    let mut runs = vec![];
+    for rekick in [false, true] {
+        let mut m = make();
+        m.set_nodal_force(top, [0.0, 1e6]).unwrap();
+        m.step_with(dt).unwrap();
+        let x_prev = m.displacement().to_vec();
+        m.step_with(dt).unwrap();
+        let x_now = m.displacement().to_vec();
+        let before = m.external_force().to_vec();
+        m.set_nodal_force(top, [0.0, 3e6]).unwrap();
+        if rekick {
+            m.rekick_load_change(&before, dt).unwrap();
+        }
+        m.step_with(dt).unwrap();
+        let x_next = m.displacement().to_vec();
+        let mass = m.mass().to_vec();
+        // the second difference minus the internal-force part (F_int at x_now is the same in
+        // both runs): Δt² (L_eff − f_int)/m → compare L_eff between the runs
+        let i = 2 * top as usize + 1;
+        let d2 = x_next[i] - 2.0 * x_now[i] + x_prev[i];
+        runs.push((d2 * mass[top as usize] / (dt * dt), m.energies()));
+    }
+    // the difference of the effective loads is ½(L_new − L_old) = 1e6 N
+    let diff = runs[1].0 - runs[0].0;
+    assert!((diff - 1e6).abs() < 1e-6 * 1e6, "{diff}");
+    // energy: the re-kick's kinetic change is booked as external work. Over three steps with
+    // a load jump the explicit balance is only O(Δt) (measured: 1.2 % of the work with the
+    // re-kick, 37 % without, where half the new load's kick is missing from the work); 5 %
+    // catches a missing or doubled booking (≈ 30 % of the work each)
+    let (e0, e1) = (runs[0].1, runs[1].1);
+    assert!(e1.residual.abs() < 0.05 * e1.external_work.abs(), "{e1:?}");
+    assert!(e1.residual.abs() < e0.residual.abs(), "{e1:?} vs {e0:?}");
+    assert!(make().rekick_load_change(&[0.0; 3], dt).is_err());
+}

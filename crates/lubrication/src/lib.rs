@@ -71,5 +71,5 @@ pub use error::LubricationError;
 pub use fluid::{Fluid, GLYCEROL_COMPRESSIBILITY, WATER_COMPRESSIBILITY, cubic_law_flux};
 pub use solver::{
     Apertures, Boundary, CellState, FrontModel, Geometry, LubricationConfig, LubricationSolver,
-    StepReport, VolumeBalance, Well,
+    StabilisationKind, StepReport, VolumeBalance, Well,
 };

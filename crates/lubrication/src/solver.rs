@@ -15,6 +15,10 @@ pub enum Well {
     /// Full model: the well sits at interior station `k`; each of the two wings (cells k−1 and k)
     /// receives Q/2.
     Station(usize),
+    /// Full model with the well inside cell `k` (e.g. the dual cell of a well node when the cells
+    /// are centred on the solid's face stations): the cell receives the whole rate Q, and the
+    /// wings are the cells below and above it.
+    Cell(usize),
     /// No injection (rates passed to [`LubricationSolver::step`] must then be 0).
     None,
 }
@@ -26,6 +30,23 @@ pub enum Boundary {
     Closed,
     /// Prescribed fluid pressure (Pa) at the end station (an outlet; used by slot tests).
     Pressure(f64),
+}
+
+/// Which stabilisation flux [`LubricationConfig::pressure_stabilisation`] adds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StabilisationKind {
+    /// q_f = α_f (p_{f−1} − p_f): an extra conductance, also on smooth pressure fields (an
+    /// equivalent residual aperture (12 μ L α)^{1/3}).
+    #[default]
+    Jump,
+    /// q_f = α_f (J_f − ½(J_{f−1} + J_{f+1})), J_g = p_{g−1} − p_g the jump at face g (a
+    /// fourth-difference, "hyper-diffusion" flux): it sees the checkerboard twice as strongly
+    /// as [`StabilisationKind::Jump`] (J_{f±1} = −J_f) and vanishes on a linear pressure
+    /// (O(h³ p''') on smooth fields). Next to a closed cell the missing jump is replaced by the
+    /// other neighbour's (q = α(J_f − J_{f±1})); a face with no open neighbour face gets α J_f.
+    /// Implicit: the pressure system becomes pentadiagonal (banded elimination, partial
+    /// pivoting).
+    FourthDifference,
 }
 
 /// How the fluid front is modelled.
@@ -77,6 +98,8 @@ pub struct LubricationConfig {
     /// pressure sees. α scales as Δt/ρ_s for an explicit solid (→ 0 with the mesh size); it acts
     /// only in steps with a compliance.
     pub pressure_stabilisation: f64,
+    /// The form of the stabilisation flux (default [`StabilisationKind::Jump`]).
+    pub stabilisation_kind: StabilisationKind,
 }
 
 impl LubricationConfig {
@@ -90,6 +113,7 @@ impl LubricationConfig {
             end: Boundary::Closed,
             front: FrontModel::ZeroLag,
             pressure_stabilisation: 0.0,
+            stabilisation_kind: StabilisationKind::Jump,
         }
     }
 }
@@ -213,6 +237,10 @@ pub struct LubricationSolver {
     r: Vec<f64>,
     x: Vec<f64>,
     new_mass: Vec<f64>,
+    /// Fourth-difference stabilisation: α_f per face (0: none) and the pentadiagonal system
+    /// (row i holds columns i−2 ..= i+4 after pivoting).
+    stab: Vec<f64>,
+    band: Vec<[f64; 7]>,
     // accounts
     time: f64,
     initial: f64,
@@ -235,6 +263,14 @@ impl LubricationSolver {
         }
         if let Well::Station(k) = cfg.well
             && (k == 0 || k + 1 >= s.len())
+        {
+            return Err(LubricationError::WellStation {
+                station: k,
+                stations: s.len(),
+            });
+        }
+        if let Well::Cell(k) = cfg.well
+            && k + 1 >= s.len()
         {
             return Err(LubricationError::WellStation {
                 station: k,
@@ -279,7 +315,9 @@ impl LubricationSolver {
             c: z.clone(),
             r: z.clone(),
             x: z.clone(),
-            new_mass: z,
+            new_mass: z.clone(),
+            stab: vec![0.0; n + 1],
+            band: vec![[0.0; 7]; n],
             cfg,
             time: 0.0,
             initial: 0.0,
@@ -402,7 +440,7 @@ impl LubricationSolver {
     fn is_tip_cell(&self, i: usize) -> bool {
         let n = self.cells();
         let forward = match self.cfg.well {
-            Well::Station(k) => i >= k,
+            Well::Station(k) | Well::Cell(k) => i >= k,
             _ => true,
         };
         if forward {
@@ -459,6 +497,7 @@ impl LubricationSolver {
             Well::None => (None, None),
             Well::SymmetryPlane => (None, walk(&mut (0..n), true)),
             Well::Station(k) => (walk(&mut (0..k).rev(), false), walk(&mut (k..n), true)),
+            Well::Cell(k) => (walk(&mut (0..=k).rev(), false), walk(&mut (k..n), true)),
         }
     }
 
@@ -643,7 +682,7 @@ impl LubricationSolver {
     fn receiver(&self, i: usize) -> Option<usize> {
         let n = self.cells();
         let toward_lower = match self.cfg.well {
-            Well::Station(k) => i >= k,
+            Well::Station(k) | Well::Cell(k) => i >= k,
             _ => true,
         };
         let lower = (0..i).rev().find(|&j| self.state[j] != CellState::Dry);
@@ -694,6 +733,7 @@ impl LubricationSolver {
                 src[k - 1] = 0.5 * total_rate;
                 src[k] = 0.5 * total_rate;
             }
+            Well::Cell(k) => src[k] = total_rate,
             Well::None => {}
         }
         // states: closing cells hand their fluid to the nearest open cell
@@ -811,18 +851,57 @@ impl LubricationSolver {
     /// Adds the pressure-jump conductance α_f = β/(4Δt)·½(K_{f−1} + K_f) to the interior faces
     /// between two open cells (see [`LubricationConfig::pressure_stabilisation`]).
     fn add_jump_stabilisation(&mut self, dt: f64, has_compliance: bool) {
+        self.stab.iter_mut().for_each(|a| *a = 0.0);
         let beta = self.cfg.pressure_stabilisation;
         if beta <= 0.0 || !has_compliance {
             return;
         }
         let n = self.cells();
         let k = |i: usize| self.k_lo[i] + self.k_di[i] + self.k_up[i];
+        let hyper = self.cfg.stabilisation_kind == StabilisationKind::FourthDifference;
         for fc in 1..n {
             if self.volume[fc - 1] > 0.0 && self.volume[fc] > 0.0 {
                 let alpha = beta / (4.0 * dt) * 0.5 * (k(fc - 1) + k(fc));
-                self.trans[fc] += alpha;
+                if hyper {
+                    // half: it sees the checkerboard twice as strongly as the jump flux
+                    self.stab[fc] = 0.5 * alpha;
+                } else {
+                    self.trans[fc] += alpha;
+                }
             }
         }
+    }
+
+    /// The fourth-difference stabilisation flux at face f as weights on the jumps J_g of the
+    /// faces g = f−1, f, f+1 (see [`StabilisationKind::FourthDifference`]).
+    fn stab_weights(&self, f: usize) -> [f64; 3] {
+        let n = self.cells();
+        let a = self.stab[f];
+        if a == 0.0 {
+            return [0.0; 3];
+        }
+        let lo = f >= 2 && self.stab[f - 1] > 0.0;
+        let hi = f + 1 < n && self.stab[f + 1] > 0.0;
+        match (lo, hi) {
+            (true, true) => [-0.5 * a, a, -0.5 * a],
+            (true, false) => [-a, a, 0.0],
+            (false, true) => [0.0, a, -a],
+            (false, false) => [0.0, a, 0.0],
+        }
+    }
+
+    /// The fourth-difference stabilisation flux at face f for pressures `p` (m²/s, positive
+    /// toward increasing cell index).
+    fn stab_flux(&self, f: usize, p: &[f64]) -> f64 {
+        let w = self.stab_weights(f);
+        let mut q = 0.0;
+        for (d, wd) in w.iter().enumerate() {
+            if *wd != 0.0 {
+                let g = f + d - 1;
+                q += wd * (p[g - 1] - p[g]);
+            }
+        }
+        q
     }
 
     /// Compliance volume change of cell i for the current pressures relative to `p_old`.
@@ -848,8 +927,12 @@ impl LubricationSolver {
                 self.mass[i] + dt * src[i]
             };
         }
+        let hyper = self.stab.iter().any(|a| *a != 0.0);
         for fc in 1..n {
-            let q = self.trans[fc] * (self.pressure[fc - 1] - self.pressure[fc]);
+            let mut q = self.trans[fc] * (self.pressure[fc - 1] - self.pressure[fc]);
+            if hyper {
+                q += self.stab_flux(fc, &self.pressure);
+            }
             self.new_mass[fc - 1] -= dt * q;
             self.new_mass[fc] += dt * q;
         }
@@ -914,7 +997,11 @@ impl LubricationSolver {
             self.c[i] = c;
             self.r[i] = r;
         }
-        thomas(&self.a, &mut self.b, &self.c, &mut self.r, &mut self.x);
+        if self.stab.iter().any(|a| *a != 0.0) {
+            self.solve_banded(dt, p_old);
+        } else {
+            thomas(&self.a, &mut self.b, &self.c, &mut self.r, &mut self.x);
+        }
         for i in 0..n {
             let p = p_old[i] + self.x[i];
             if !p.is_finite() {
@@ -923,6 +1010,105 @@ impl LubricationSolver {
             self.pressure[i] = p;
         }
         Ok(())
+    }
+}
+
+impl LubricationSolver {
+    /// Adds the fourth-difference fluxes to the tridiagonal rows of the wet cells and solves
+    /// the pentadiagonal system for x (banded Gaussian elimination with partial pivoting).
+    fn solve_banded(&mut self, dt: f64, p_old: &[f64]) {
+        let n = self.cells();
+        // band[i][j − i + 2] = A[i][j], j ∈ [i − 2, i + 4]
+        for i in 0..n {
+            let row = &mut self.band[i];
+            *row = [0.0; 7];
+            row[1] = self.a[i];
+            row[2] = self.b[i];
+            row[3] = self.c[i];
+        }
+        for f in 1..n {
+            let w = self.stab_weights(f);
+            if w == [0.0; 3] {
+                continue;
+            }
+            // q_f = Σ_d w_d (p_{g−1} − p_g), g = f + d − 1: coefficients on cells f−2 ..= f+1
+            let mut coef = [0.0f64; 4];
+            for (d, wd) in w.iter().enumerate() {
+                if *wd != 0.0 {
+                    let g = f + d - 1; // face g between cells g−1 and g
+                    coef[g - 1 + 2 - f] += wd;
+                    coef[g + 2 - f] -= wd;
+                }
+            }
+            let q_old = self.stab_flux(f, p_old);
+            // outflow of cell f−1, inflow of cell f (rows of wet cells only)
+            for (cell, sign) in [(f - 1, 1.0), (f, -1.0)] {
+                if self.state[cell] != CellState::Wet {
+                    continue;
+                }
+                for (k, ck) in coef.iter().enumerate() {
+                    if *ck == 0.0 {
+                        continue;
+                    }
+                    let col = f + k - 2; // k = 0 ↔ cell f − 2
+                    self.band[cell][col + 2 - cell] += sign * dt * ck;
+                }
+                self.r[cell] -= sign * dt * q_old;
+            }
+        }
+        // elimination with partial pivoting among rows k ..= k+2
+        for k in 0..n {
+            let last = (k + 2).min(n - 1);
+            let mut piv = k;
+            let mut best = self.band[k][2].abs();
+            for i in k + 1..=last {
+                let v = self.band[i][k + 2 - i].abs();
+                if v > best {
+                    best = v;
+                    piv = i;
+                }
+            }
+            if piv != k {
+                // swap rows k and piv over columns k ..= k + 4 (re-based)
+                let mut rk = [0.0; 7];
+                let mut rp = [0.0; 7];
+                for col in k..(k + 5).min(n) {
+                    rk[col + 2 - k] = if col + 2 >= piv && col + 2 - piv < 7 {
+                        self.band[piv][col + 2 - piv]
+                    } else {
+                        0.0
+                    };
+                    rp[col + 2 - k] = self.band[k][col + 2 - k];
+                }
+                for col in k..(k + 5).min(n) {
+                    self.band[k][col + 2 - k] = rk[col + 2 - k];
+                    if col + 2 >= piv && col + 2 - piv < 7 {
+                        self.band[piv][col + 2 - piv] = rp[col + 2 - k];
+                    }
+                }
+                self.r.swap(k, piv);
+            }
+            let d = self.band[k][2];
+            for i in k + 1..=last {
+                let m = self.band[i][k + 2 - i] / d;
+                if m == 0.0 {
+                    continue;
+                }
+                for col in k..(k + 5).min(n) {
+                    if col + 2 >= i && col + 2 - i < 7 {
+                        self.band[i][col + 2 - i] -= m * self.band[k][col + 2 - k];
+                    }
+                }
+                self.r[i] -= m * self.r[k];
+            }
+        }
+        for k in (0..n).rev() {
+            let mut s = self.r[k];
+            for col in k + 1..(k + 5).min(n) {
+                s -= self.band[k][col + 2 - k] * self.x[col];
+            }
+            self.x[k] = s / self.band[k][2];
+        }
     }
 }
 

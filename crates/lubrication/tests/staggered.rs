@@ -176,6 +176,11 @@ fn staggered_quasi_static_solid_converges_with_compliance_and_diverges_without()
 /// Returns the largest cell-pressure checkerboard amplitude seen, max |p_i − ½(p_{i−1} + p_{i+1})|
 /// over interior cells, divided by the largest station load |p̄| seen (the part the solid feels).
 fn checkerboard_ratio(beta: f64, steps: usize) -> f64 {
+    checkerboard_ratio_with(beta, StabilisationKind::Jump, steps)
+}
+
+/// [`checkerboard_ratio`] with the given stabilisation flux.
+fn checkerboard_ratio_with(beta: f64, kind: StabilisationKind, steps: usize) -> f64 {
     let n = 40;
     let st: Vec<f64> = (0..=n)
         .map(|i| -L + 2.0 * L * i as f64 / n as f64)
@@ -183,6 +188,7 @@ fn checkerboard_ratio(beta: f64, steps: usize) -> f64 {
     let fluid = Fluid::new(MU, GLYCEROL_COMPRESSIBILITY, 0.0).unwrap();
     let mut cfg = LubricationConfig::new(st.clone(), fluid, Well::Station(n / 2));
     cfg.pressure_stabilisation = beta;
+    cfg.stabilisation_kind = kind;
     let mut solver = LubricationSolver::new(cfg).unwrap();
     // a thin lens (w ∝ √(1 − x²/L²)): the tip cells are nearly closed, so w³ there is tiny
     let w0: Vec<f64> = st
@@ -248,4 +254,57 @@ fn pressure_jump_stabilisation_damps_the_cell_checkerboard() {
     let late = checkerboard_ratio(1.0, 800);
     assert!(early < 0.1, "{early}");
     assert!(late.is_finite() && late < early, "{late} vs {early}");
+}
+
+#[test]
+fn fourth_difference_stabilisation_damps_the_cell_checkerboard() {
+    // The fourth-difference flux sees the checkerboard as strongly as the jump flux (same β)
+    // but vanishes on a linear pressure, so next to the pinned tips (one-sided second
+    // differences) it acts less: without stabilisation the ratio exceeds 1 by 50 steps and the
+    // loop breaks by 200; with it the run stays finite for 800 steps and the checkerboard
+    // decays to below 10 % of the station load (measured 0.18 at 50 steps, 0.058 at 800).
+    let early = checkerboard_ratio_with(1.0, StabilisationKind::FourthDifference, 50);
+    let late = checkerboard_ratio_with(1.0, StabilisationKind::FourthDifference, 800);
+    assert!(early < 1.0, "{early}");
+    assert!(
+        late.is_finite() && late < 0.1 && late < early,
+        "{late} vs {early}"
+    );
+}
+
+#[test]
+fn well_cell_injects_the_whole_rate_into_its_cell_and_conserves_fluid() {
+    // Well::Cell(k): the whole rate enters cell k; a symmetric lens stays symmetric (both
+    // wings get half) and the balance closes to round-off.
+    let n = 21;
+    let st: Vec<f64> = (0..=n)
+        .map(|i| -L + 2.0 * L * i as f64 / n as f64)
+        .collect();
+    let fluid = Fluid::new(MU, GLYCEROL_COMPRESSIBILITY, 0.0).unwrap();
+    let cfg = LubricationConfig::new(st.clone(), fluid, Well::Cell(n / 2));
+    let mut solver = LubricationSolver::new(cfg).unwrap();
+    let w: Vec<f64> = (0..n)
+        .map(|i| {
+            let x = 0.5 * (st[i] + st[i + 1]);
+            W0 * (1.0 - (x / L).powi(2)).max(0.0).sqrt()
+        })
+        .collect();
+    solver.fill(&Geometry::cells(&w), 0.0).unwrap();
+    for _ in 0..50 {
+        solver.step(1e-3, Q, &Geometry::cells(&w)).unwrap();
+    }
+    let b = solver.balance();
+    assert!(b.residual().abs() < 1e-12 * b.stored, "{:?}", b);
+    assert!((b.injected - 50.0 * 1e-3 * Q).abs() < 1e-15 + 1e-12 * b.injected);
+    let p = solver.cell_pressures();
+    for i in 0..n {
+        let j = n - 1 - i;
+        assert!(
+            (p[i] - p[j]).abs() <= 1e-9 * p[n / 2].abs(),
+            "{i}: {} vs {}",
+            p[i],
+            p[j]
+        );
+    }
+    assert!(LubricationSolver::new(LubricationConfig::new(st, fluid, Well::Cell(n))).is_err());
 }
