@@ -1,5 +1,6 @@
 //! The lattice: storage, boundary conditions, partially saturated cells and the fused kernel.
 
+pub use crate::closure::{ClosedGap, GapClosure};
 use crate::d2q9::{E, OPP, P0, W, dir_of, feq};
 use crate::error::LbmError;
 use crate::geometry::SolidObject;
@@ -130,6 +131,8 @@ pub struct Config {
     /// Pressure drop δp_in − δp_out across an x-periodic domain (populations crossing the
     /// periodic x boundary gain/lose w_α Δp). Requires periodic west/east.
     pub pressure_drop_x: f64,
+    /// Sub-grid closure for under-resolved gaps ([`GapClosure`]); `None` (default): off.
+    pub gap_closure: Option<GapClosure>,
 }
 
 impl Config {
@@ -145,6 +148,7 @@ impl Config {
             sides: [Bc::Periodic, Bc::Periodic, Bc::Periodic, Bc::Periodic],
             body_force: [0.0, 0.0],
             pressure_drop_x: 0.0,
+            gap_closure: None,
         }
     }
     /// Sets one side's boundary condition.
@@ -191,7 +195,7 @@ const SIDE_TARGET: u32 = 0x8000_0000;
 const NO_TARGET: u32 = u32::MAX;
 const BOUNCE: usize = usize::MAX;
 const UNKNOWN: usize = usize::MAX - 1;
-const NONE: u32 = u32::MAX;
+pub(crate) const NONE: u32 = u32::MAX;
 
 #[derive(Debug, Clone)]
 struct GenCell {
@@ -203,6 +207,18 @@ struct GenCell {
     zh: u8,
     eps: f64,
     source: f64,
+    drag: u32,
+}
+
+/// Sub-grid drag of one cell of a closed gap ([`GapClosure`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DragCell {
+    /// Drag coefficient k (lattice units, force per unit relative velocity).
+    pub(crate) k: f64,
+    /// Mean velocity of the gap's two walls, v̄.
+    pub(crate) v: [f64; 2],
+    /// (object, edge) of the lower and upper wall; object NONE where unknown.
+    pub(crate) walls: [(u32, u32); 2],
 }
 
 #[derive(Debug, Clone, Default)]
@@ -211,6 +227,7 @@ struct RowPlan {
     cells: Vec<GenCell>,
     psm: Vec<SolidShare>,
     links: Vec<Link>,
+    drags: Vec<DragCell>,
     forces: Vec<[f64; 2]>,
     bad: bool,
 }
@@ -222,11 +239,17 @@ pub struct ObjectForce {
     pub psm: [f64; 2],
     /// From bounce-back links into the object's fully solid cells.
     pub link: [f64; 2],
+    /// Reaction of the sub-grid gap drag ([`GapClosure`]): the wall shear the under-resolved
+    /// gap cells do not carry, half to each of the gap's two walls. Zero without the closure.
+    pub drag: [f64; 2],
 }
 impl ObjectForce {
-    /// psm + link.
+    /// psm + link + drag.
     pub fn total(&self) -> [f64; 2] {
-        [self.psm[0] + self.link[0], self.psm[1] + self.link[1]]
+        [
+            self.psm[0] + self.link[0] + self.drag[0],
+            self.psm[1] + self.link[1] + self.drag[1],
+        ]
     }
 }
 
@@ -307,6 +330,8 @@ pub struct Lattice<T: Real = f64> {
     obj_forces: Vec<ObjectForce>,
     edge_forces: Vec<Vec<[f64; 2]>>,
     side_forces: [[f64; 2]; 4],
+    drag_cells: BTreeMap<u32, DragCell>,
+    gaps: Vec<ClosedGap>,
 }
 
 fn normal(side: usize) -> [i32; 2] {
@@ -422,6 +447,9 @@ impl<T: Real> Lattice<T> {
                 _ => {}
             }
         }
+        if let Some(g) = &cfg.gap_closure {
+            g.validate()?;
+        }
         let n = cfg.nx * cfg.ny;
         let mut lat = Lattice {
             omega: 1.0 / cfg.tau,
@@ -441,6 +469,8 @@ impl<T: Real> Lattice<T> {
             obj_forces: Vec::new(),
             edge_forces: Vec::new(),
             side_forces: [[0.0; 2]; 4],
+            drag_cells: BTreeMap::new(),
+            gaps: Vec::new(),
             cfg,
         };
         lat.rebuild_plan_rows(0, lat.cfg.ny);
@@ -954,11 +984,21 @@ impl<T: Real> Lattice<T> {
         }
         upd.cells_closed = closed.len();
         upd.cells_opened = opened.len();
+        // sub-grid gap closure of the columns whose cells changed
+        let mut cols: Vec<usize> = if full {
+            (0..nx).collect()
+        } else {
+            cells.iter().map(|&c| c as usize % nx).collect()
+        };
+        cols.sort_unstable();
+        cols.dedup();
+        let drag_rows = self.update_gaps(&cols);
         // rebuild plan rows
         if full {
             self.rebuild_plan_rows(0, ny);
         } else {
             let mut rows: Vec<usize> = cells.iter().map(|&c| c as usize / nx).collect();
+            rows.extend(drag_rows);
             rows.sort_unstable();
             rows.dedup();
             let mut done = vec![false; ny];
@@ -973,6 +1013,114 @@ impl<T: Real> Lattice<T> {
             }
         }
         upd
+    }
+
+    /// Gaps seen by the sub-grid closure ([`GapClosure`]), ordered by column then row: every
+    /// vertical run of active cells bounded by solid cells whose aperture is below
+    /// `off_above`, with its drag. Empty when the closure is off.
+    pub fn closed_gaps(&self) -> &[ClosedGap] {
+        &self.gaps
+    }
+
+    /// Recomputes the gap closure of columns `cols` (sorted, unique); returns the rows whose
+    /// drag cells changed (their plans must be rebuilt).
+    fn update_gaps(&mut self, cols: &[usize]) -> Vec<usize> {
+        let Some(cl) = self.cfg.gap_closure else {
+            return Vec::new();
+        };
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let params = crate::closure::Params {
+            omega: self.omega,
+            omega_m: self.omega_m,
+            trt: matches!(self.cfg.collision, Collision::Trt { .. }),
+            op: self.cfg.operator,
+        };
+        let nu = (self.cfg.tau - 0.5) / 3.0;
+        let mut rows = Vec::new();
+        let in_cols = |x: usize| cols.binary_search(&x).is_ok();
+        self.gaps.retain(|g| !in_cols(g.x));
+        let old: Vec<u32> = self
+            .drag_cells
+            .keys()
+            .copied()
+            .filter(|&c| in_cols(c as usize % nx))
+            .collect();
+        for c in old {
+            self.drag_cells.remove(&c);
+            rows.push(c as usize / nx);
+        }
+        let mut new_gaps = Vec::new();
+        for &x in cols {
+            let mut y = 0;
+            while y < ny {
+                if self.kind[y * nx + x] == kind::SOLID {
+                    y += 1;
+                    continue;
+                }
+                let y0 = y;
+                while y < ny && self.kind[y * nx + x] != kind::SOLID {
+                    y += 1;
+                }
+                let y1 = y;
+                if y0 == 0 || y1 >= ny {
+                    continue; // not bounded by solid cells on both ends
+                }
+                let w: f64 = (y0..y1).map(|yy| 1.0 - self.solid_fraction(x, yy)).sum();
+                if w >= cl.off_above {
+                    continue;
+                }
+                let crow: Vec<crate::closure::ColumnRow> = (y0..y1)
+                    .map(|yy| crate::closure::ColumnRow {
+                        eps: self.solid_fraction(x, yy),
+                        shares: self
+                            .shares(x, yy)
+                            .iter()
+                            .map(|s| SolidShare { v: [0.0; 2], ..*s })
+                            .collect(),
+                    })
+                    .collect();
+                let [k, r0, r1, w] = crate::closure::calibrate(&crow, params, nu, &cl);
+                new_gaps.push(ClosedGap {
+                    x,
+                    y0,
+                    y1,
+                    aperture: w,
+                    drag: k,
+                    open_flux_ratio: r0,
+                    flux_ratio: r1,
+                });
+                if k == 0.0 {
+                    continue;
+                }
+                // the two walls: owners of the solid cells below and above, nearest edges
+                let wall = |ys: usize, py: f64| -> ((u32, u32), [f64; 2]) {
+                    let o = self.owner[ys * nx + x];
+                    if (o as usize) < self.objects.len() {
+                        let (e, t) = self.nearest_edge(o as usize, [x as f64 + 0.5, py], x, 2);
+                        (
+                            (o, e as u32),
+                            self.objects[o as usize].velocity_on_edge(e, t),
+                        )
+                    } else {
+                        ((NONE, 0), [0.0; 2])
+                    }
+                };
+                let (lo, vl) = wall(y0 - 1, y0 as f64);
+                let (hi, vh) = wall(y1, y1 as f64);
+                let d = DragCell {
+                    k,
+                    v: [0.5 * (vl[0] + vh[0]), 0.5 * (vl[1] + vh[1])],
+                    walls: [lo, hi],
+                };
+                for yy in y0..y1 {
+                    self.drag_cells.insert((yy * nx + x) as u32, d);
+                    rows.push(yy);
+                }
+            }
+        }
+        self.gaps.extend(new_gaps);
+        self.gaps.sort_by_key(|g| (g.x, g.y0));
+        rows
     }
 
     // ------------------------------------------------------------------ plan
@@ -997,8 +1145,11 @@ impl<T: Real> Lattice<T> {
             let c = y * nx + x;
             // reset index
             let k = self.kind[c];
-            let mut general =
-                k != kind::FLUID || x == 0 || x == nx - 1 || self.sources.contains_key(&(c as u32));
+            let mut general = k != kind::FLUID
+                || x == 0
+                || x == nx - 1
+                || self.sources.contains_key(&(c as u32))
+                || self.drag_cells.contains_key(&(c as u32));
             if !general {
                 if (!per_y && (y == 0 || y == ny - 1)) || ny == 1 {
                     general = true;
@@ -1035,7 +1186,12 @@ impl<T: Real> Lattice<T> {
                 zh: 0,
                 eps: 0.0,
                 source: self.sources.get(&(c as u32)).copied().unwrap_or(0.0),
+                drag: NONE,
             };
+            if let Some(d) = self.drag_cells.get(&(c as u32)) {
+                gc.drag = row.drags.len() as u32;
+                row.drags.push(*d);
+            }
             if let Some(sh) = self.shares.get(&(c as u32)) {
                 row.psm.extend_from_slice(sh);
                 gc.eps = sh.iter().map(|s| s.eps).sum();
@@ -1164,7 +1320,7 @@ impl<T: Real> Lattice<T> {
         if let Some(s) = run_start.take() {
             row.runs.push((s as u32, nx as u32));
         }
-        row.forces = vec![[0.0; 2]; row.psm.len() + row.links.len()];
+        row.forces = vec![[0.0; 2]; row.psm.len() + row.links.len() + row.drags.len()];
         row
     }
 
@@ -1257,6 +1413,23 @@ impl<T: Real> Lattice<T> {
                     e[1] += f[1];
                 }
             }
+            let nl = p.links.len();
+            for (i, d) in p.drags.iter().enumerate() {
+                let f = p.forces[np + nl + i];
+                let n = d.walls.iter().filter(|w| (w.0 as usize) < nobj).count();
+                let share = 1.0 / n.max(1) as f64;
+                for &(o, e) in &d.walls {
+                    if (o as usize) >= nobj {
+                        continue;
+                    }
+                    let (o, e) = (o as usize, e as usize);
+                    self.obj_forces[o].drag[0] += share * f[0];
+                    self.obj_forces[o].drag[1] += share * f[1];
+                    let ef = &mut self.edge_forces[o][e];
+                    ef[0] += share * f[0];
+                    ef[1] += share * f[1];
+                }
+            }
         }
     }
 
@@ -1321,8 +1494,11 @@ impl<T: Real> Lattice<T> {
             jx += E[a][0] as f64 * q[a];
             jy += E[a][1] as f64 * q[a];
         }
-        let ux = 3.0 * jx + 0.5 * fx;
+        let mut ux = 3.0 * jx + 0.5 * fx;
         let uy = 3.0 * jy + 0.5 * fy;
+        if let Some(d) = self.drag_cells.get(&((y * self.cfg.nx + x) as u32)) {
+            ux = (ux + 0.5 * d.k * d.v[0]) / (1.0 + 0.5 * d.k);
+        }
         let mut pi = [0.0; 3];
         for a in 0..9 {
             let n = 3.0 * (q[a] - feq(a, dp, ux, uy));
@@ -1429,8 +1605,12 @@ impl<T: Real> Lattice<T> {
                     continue;
                 }
                 let mut q = self.f[self.idx(from_x, y, a)].to_f64();
-                if x == nx - 1 {
-                    q += ex as f64 * W[a] * self.cfg.pressure_drop_x;
+                if x == nx - 1 && ex > 0 {
+                    // Both directions counted in the frame of column 0: a population that
+                    // crosses the seam eastwards gains w_α Δp on arrival; one that crosses
+                    // westwards leaves column 0 with its own value (adding the jump to both
+                    // would count w_α Δp twice per pair of directions).
+                    q += W[a] * self.cfg.pressure_drop_x;
                 }
                 s += ex as f64 * q;
             }
@@ -1672,6 +1852,80 @@ fn guo(ux: f64, uy: f64, fx: f64, fy: f64, om: f64, om_m: f64, out: &mut [f64; 9
     }
 }
 
+/// Collision of a general (non-fast-path) cell from its gathered populations `q`: fluid
+/// collision weighted by 1 − ΣB, the solid operator of each share (its momentum-exchange
+/// force written to `psm_forces`), Guo forcing with the body force weighted by the fluid
+/// fraction 1 − ε plus the gap drag F_d = −k (u − v̄) if `drag` = Some((k, v̄)), with u
+/// taken semi-implicitly, u = (u* + k v̄/2)/(1 + k/2), u* = 3 j + F_body/2. Returns the
+/// post-collision populations (without sources), u, and the drag's reaction on the walls
+/// −F_d (1 − ΣB ω_o/2) (the momentum the drag takes from the fluid). Shared by the kernel and the gap closure's column model, so that the closure is
+/// calibrated on exactly the operator that runs.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn collide_general(
+    q: &[f64; 9],
+    eps: f64,
+    psm: &[SolidShare],
+    body: [f64; 2],
+    has_force: bool,
+    drag: Option<(f64, [f64; 2])>,
+    om: f64,
+    om_m: f64,
+    trt: bool,
+    op: SolidOperator,
+    psm_forces: &mut [[f64; 2]],
+) -> ([f64; 9], [f64; 2], [f64; 2]) {
+    let dp: f64 = q.iter().sum();
+    let jx = q[1] - q[3] + q[5] - q[6] - q[7] + q[8];
+    let jy = q[2] - q[4] + q[5] + q[6] - q[7] - q[8];
+    let wf = 1.0 - eps;
+    let (mut fx, fy) = (body[0] * wf, body[1] * wf);
+    let mut ux = 3.0 * jx + 0.5 * fx;
+    let uy = 3.0 * jy + 0.5 * fy;
+    let mut react = [0.0; 2];
+    if let Some((k, v)) = drag {
+        // along the gap (x) only: the friction the cubic law needs acts on the gap flux
+        let s = 1.0 / (1.0 + 0.5 * k);
+        ux = (ux + 0.5 * k * v[0]) * s;
+        let dx = -k * (ux - v[0]);
+        fx += dx;
+        react = [-dx, 0.0];
+    }
+    let (fe, omf) = collide_fluid(q, ux, uy, dp, om, om_m, trt);
+    let bt: f64 = psm.iter().map(|s| s.b).sum();
+    // momentum the force actually gives the fluid: the Guo term adds (1 − ω_o/2) F and the
+    // fluid collision, weighted by 1 − ΣB, relaxes the F/2 in u: F (1 − ΣB ω_o/2), ω_o the
+    // rate of the odd moments (the part the solid operator takes is in its own force)
+    react[0] *= 1.0 - 0.5 * bt * if trt { om_m } else { om };
+    let mut post: [f64; 9] = std::array::from_fn(|a| q[a] - (1.0 - bt) * omf[a]);
+    for (k, s) in psm.iter().enumerate() {
+        let mut om_s = [0.0; 9];
+        for a in 0..9 {
+            let b = OPP[a];
+            om_s[a] = match op {
+                SolidOperator::NobleTorczynski => {
+                    (q[b] - fe[b]) - (q[a] - feq(a, dp, s.v[0], s.v[1]))
+                }
+                SolidOperator::SolidFrame => {
+                    (q[b] - feq(b, dp, s.v[0], s.v[1])) - (q[a] - feq(a, dp, s.v[0], s.v[1]))
+                }
+                SolidOperator::SeedPrinted => q[b] - q[a] + feq(b, dp, s.v[0], s.v[1]) - fe[b],
+            };
+        }
+        let (mut mx, mut my) = (0.0, 0.0);
+        for a in 0..9 {
+            post[a] += s.b * om_s[a];
+            mx += E[a][0] as f64 * om_s[a];
+            my += E[a][1] as f64 * om_s[a];
+        }
+        psm_forces[k] = [-3.0 * s.b * mx, -3.0 * s.b * my];
+    }
+    if has_force || drag.is_some() {
+        guo(ux, uy, fx, fy, om, om_m, &mut post);
+    }
+    (post, [ux, uy], react)
+}
+
 impl<T: Real> Ctx<'_, T> {
     fn row(&self, y: usize, drow: &mut [T], p: &mut RowPlan) {
         let mut bad = false;
@@ -1691,6 +1945,7 @@ impl<T: Real> Ctx<'_, T> {
             cells,
             psm,
             links,
+            drags,
             forces,
             ..
         } = p;
@@ -1701,6 +1956,7 @@ impl<T: Real> Ctx<'_, T> {
                 gc,
                 &psm[gc.psm.0 as usize..gc.psm.1 as usize],
                 &links[gc.links.0 as usize..gc.links.1 as usize],
+                drags,
                 drow,
                 forces,
                 np,
@@ -1947,6 +2203,7 @@ impl<T: Real> Ctx<'_, T> {
         gc: &GenCell,
         psm: &[SolidShare],
         links: &[Link],
+        drags: &[DragCell],
         drow: &mut [T],
         forces: &mut [[f64; 2]],
         np: usize,
@@ -1963,40 +2220,30 @@ impl<T: Real> Ctx<'_, T> {
             &mut q,
             Some(&mut forces[l0..l0 + links.len()]),
         );
-        let dp: f64 = q.iter().sum();
-        let jx = q[1] - q[3] + q[5] - q[6] - q[7] + q[8];
-        let jy = q[2] - q[4] + q[5] + q[6] - q[7] - q[8];
-        let wf = 1.0 - gc.eps;
-        let (fx, fy) = (self.force[0] * wf, self.force[1] * wf);
-        let ux = 3.0 * jx + 0.5 * fx;
-        let uy = 3.0 * jy + 0.5 * fy;
-        let (fe, omf) = collide_fluid(&q, ux, uy, dp, self.omega, self.omega_m, self.trt);
-        let bt: f64 = psm.iter().map(|s| s.b).sum();
-        let mut post: [f64; 9] = std::array::from_fn(|a| q[a] - (1.0 - bt) * omf[a]);
-        for (k, s) in psm.iter().enumerate() {
-            let mut om_s = [0.0; 9];
-            for a in 0..9 {
-                let b = OPP[a];
-                om_s[a] = match self.op {
-                    SolidOperator::NobleTorczynski => {
-                        (q[b] - fe[b]) - (q[a] - feq(a, dp, s.v[0], s.v[1]))
-                    }
-                    SolidOperator::SolidFrame => {
-                        (q[b] - feq(b, dp, s.v[0], s.v[1])) - (q[a] - feq(a, dp, s.v[0], s.v[1]))
-                    }
-                    SolidOperator::SeedPrinted => q[b] - q[a] + feq(b, dp, s.v[0], s.v[1]) - fe[b],
-                };
-            }
-            let (mut mx, mut my) = (0.0, 0.0);
-            for a in 0..9 {
-                post[a] += s.b * om_s[a];
-                mx += E[a][0] as f64 * om_s[a];
-                my += E[a][1] as f64 * om_s[a];
-            }
-            forces[gc.psm.0 as usize + k] = [-3.0 * s.b * mx, -3.0 * s.b * my];
-        }
-        if self.has_force {
-            guo(ux, uy, fx, fy, self.omega, self.omega_m, &mut post);
+        let drag = (gc.drag != NONE).then(|| {
+            let d = &drags[gc.drag as usize];
+            (d.k, d.v)
+        });
+        let nl = links.len();
+        let (head, tail) = forces.split_at_mut(np + gc.links.0 as usize + nl);
+        let (mut post, u, react) = collide_general(
+            &q,
+            gc.eps,
+            psm,
+            self.force,
+            self.has_force,
+            drag,
+            self.omega,
+            self.omega_m,
+            self.trt,
+            self.op,
+            &mut head[gc.psm.0 as usize..gc.psm.0 as usize + psm.len()],
+        );
+        let (ux, uy) = (u[0], u[1]);
+        if gc.drag != NONE {
+            // drag slots follow the psm and link slots of the row
+            let nlr = tail.len() - drags.len();
+            tail[nlr + gc.drag as usize] = react;
         }
         if gc.source != 0.0 {
             for a in 0..9 {

@@ -37,6 +37,22 @@
 //! A coupling must use the **face traction** [`Lattice::face_forces`] (sampled δp and viscous
 //! stress along each edge), which carries δp·L exactly at rest.
 //!
+//! **Under-resolved gaps (opt-in).** A slot spanned by one to three partial cells is far more
+//! permeable than the cubic law (×1.6 at one cell, ×3.6 at half a cell on a taper at τ = 0.8):
+//! the lattice cannot hold the parabola, so it misses most of the wall friction. With
+//! `Config::gap_closure = Some(GapClosure::default())` every *gap* — a vertical run of active
+//! cells in one column, bounded by solid cells, of aperture w = Σ(1 − ε) below 8 cells — gets
+//! a Darcy drag along the gap F = −k (u_x − v̄_x) e_x (v̄: mean wall velocity; semi-implicit
+//! Guo forcing, mass-free; its reaction goes to the two walls, [`ObjectForce::drag`]). k is
+//! *derived*, not fitted: it is the value for which the x-invariant slot with that column's
+//! cross-section carries the cubic-law flux G w³/(12μ), found from the exact steady state of
+//! that slot under this very kernel (a 3n × 3n linear solve of the x-odd populations; see
+//! [`GapClosure`]). Calibrated on uniform slots only, it brings linear and parabolic tapers
+//! from 10 cells down to ¼ cell within 5 % of the cubic-law flux and wall load at τ = 0.6–1
+//! (`docs/validation/lbm.md`). k < 0 (bounded for stability) where the lattice
+//! under-predicts (BGK walls at τ = 0.6, −10 % at 3 cells).
+//! [`Lattice::closed_gaps`] lists the gaps, their k and the flux ratios with and without it.
+//!
 //! ## Example: Poiseuille flow between two sub-cell PSM walls
 //! ```
 //! use hydrofrac_lbm::*;
@@ -78,6 +94,7 @@
 // Direction loops index several D2Q9 tables (E, W, OPP) at once; iterators would obscure them.
 #![allow(clippy::needless_range_loop)]
 
+mod closure;
 pub mod d2q9;
 mod error;
 pub mod geometry;
@@ -87,8 +104,8 @@ pub mod units;
 pub use error::LbmError;
 pub use geometry::SolidObject;
 pub use lattice::{
-    Bc, CellState, Collision, Config, Fields, GeometryUpdate, Lattice, ObjectForce, Real,
-    RunSummary, Side, SolidOperator, SolidShare, Weighting, kind, weight,
+    Bc, CellState, ClosedGap, Collision, Config, Fields, GapClosure, GeometryUpdate, Lattice,
+    ObjectForce, Real, RunSummary, Side, SolidOperator, SolidShare, Weighting, kind, weight,
 };
 pub use units::{LimitReport, Limits, TimeStep, Units, Warning, check_limits};
 

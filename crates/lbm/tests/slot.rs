@@ -227,7 +227,8 @@ fn tapered_slot_flux_and_wall_load_follow_cubic_law() {
 #[test]
 #[cfg_attr(not(feature = "slow-tests"), ignore)]
 fn tapered_slot_below_one_cell_is_measured() {
-    // Aperture 10 → w1 ≤ 2 cells (the crack tip). The 5 % flux bound is NOT met here;
+    // Aperture 10 → w1 ≤ 2 cells (the crack tip), PSM alone (no `GapClosure`; with it the
+    // 5 % bounds are met: tests/closure.rs). The 5 % flux bound is NOT met here;
     // this test pins the documented behaviour (docs/validation/lbm.md) so that a change shows:
     // PSM over-predicts the flux of gaps of a few cells (the τ-dependent wall offset, ≈ +0.02
     // … +0.07 cell at τ = 0.8 … 1, is amplified by w³) and sub-cell gaps (each face in its

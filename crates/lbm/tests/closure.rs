@@ -1,0 +1,435 @@
+//! Sub-grid gap closure ([`GapClosure`]).
+//!
+//! Calibration/validation split: the closure's drag is *derived* per column from the
+//! x-invariant (uniform) slot of that column's cross-section. The uniform-slot tests below
+//! check that derivation (the column model against the lattice, and that the closed uniform
+//! slot carries the cubic-law flux) — they are consistency checks, not validation. The
+//! validation is on shapes never used for calibration: a linear taper and a parabolic taper
+//! from 10 cells down to below one cell, whose flux and wall load are compared with the
+//! cubic-law integral (issue bound 5 %).
+mod common;
+use common::run_to_steady;
+use hydrofrac_lbm::*;
+
+/// x-invariant slot: walls at y = a and a + w in a 1-column periodic grid, pressure drop g
+/// per cell. Returns (measured Q/Q_cl, the closure's record of the gap, set before running).
+fn uniform(tau: f64, a: f64, w: f64, closure: Option<GapClosure>) -> (f64, Option<ClosedGap>) {
+    let ny = (a + w).ceil() as usize + 3;
+    let nu = (tau - 0.5) / 3.0;
+    let g = 1e-6;
+    let mut cfg = Config::new(1, ny, tau);
+    cfg.pressure_drop_x = g;
+    cfg.gap_closure = closure;
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    lat.set_objects(vec![
+        SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
+        SolidObject::rectangle(-1.0, a + w, 2.0, ny as f64 + 1.0, [0.0; 2]).unwrap(),
+    ])
+    .unwrap();
+    let gap = lat.closed_gaps().first().copied();
+    run_to_steady(&mut lat, 200, 1e-12, 2_000_000).unwrap();
+    let q = lat.flux_through_column_face(0);
+    let qcl = g * w * w * w / (12.0 * nu);
+    (q / qcl, gap)
+}
+
+/// Uniform slots (τ, lower wall a, aperture w): aligned and sub-cell walls, one partial cell
+/// holding both faces (w = 0.5 at a = 2.25 / 2.0), two partial half cells (w = 1 at 2.5),
+/// and 1.7 … 4.5 cells.
+fn uniform_cases() -> Vec<(f64, f64, f64)> {
+    let mut v = Vec::new();
+    for tau in [0.6, 0.8, 1.0] {
+        for (a, w) in [
+            (2.25, 0.5),
+            (2.0, 0.5),
+            (2.5, 1.0),
+            (2.3, 1.7),
+            (2.0, 3.0),
+            (2.6, 4.5),
+        ] {
+            v.push((tau, a, w));
+        }
+    }
+    v
+}
+
+#[test]
+fn column_model_predicts_the_unclosed_lattice_flux() {
+    // The closure's direct steady solve of the x-invariant column (3n linear equations in
+    // the x-odd populations) against the lattice itself time-stepped to a 1e-12 residual
+    // without the closure: two independent routes to the same number. Tolerance 1e-6
+    // relative (the residual times the slow-mode time constant).
+    for (tau, a, w) in uniform_cases() {
+        let (measured, _) = uniform(tau, a, w, None);
+        let (_, gap) = uniform_model_only(tau, a, w);
+        let model = gap.open_flux_ratio;
+        println!("tau {tau} a {a} w {w}: unclosed Q/Q_cl lattice {measured:.7}, model {model:.7}");
+        assert!(
+            (measured / model - 1.0).abs() < 1e-6,
+            "{measured} vs {model}"
+        );
+    }
+}
+
+/// The closure's record of a uniform slot's gap, without running.
+fn uniform_model_only(tau: f64, a: f64, w: f64) -> (f64, ClosedGap) {
+    let ny = (a + w).ceil() as usize + 3;
+    let mut cfg = Config::new(1, ny, tau);
+    cfg.pressure_drop_x = 1e-6;
+    cfg.gap_closure = Some(GapClosure::default());
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    lat.set_objects(vec![
+        SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
+        SolidObject::rectangle(-1.0, a + w, 2.0, ny as f64 + 1.0, [0.0; 2]).unwrap(),
+    ])
+    .unwrap();
+    assert_eq!(lat.closed_gaps().len(), 1);
+    (w, lat.closed_gaps()[0])
+}
+
+#[test]
+fn closure_gives_uniform_slots_the_cubic_law_flux() {
+    // Calibration consistency: with the closure the uniform slot carries what the closure
+    // predicts (1e-6, as above), and that is the cubic law (1e-9: the root-finder's 1e-13 on
+    // ln Q) wherever a drag within its bounds reaches it. Where it cannot (a one-cell gap at
+    // τ = 0.6 is too tight for any stable anti-drag) the closure must leave the cell alone.
+    for (tau, a, w) in uniform_cases() {
+        let (measured, gap) = uniform(tau, a, w, Some(GapClosure::default()));
+        let gap = gap.unwrap();
+        println!(
+            "tau {tau} a {a} w {w}: closed Q/Q_cl {measured:.9} (model {:.9}), k = {:.4e}, unclosed {:.4}",
+            gap.flux_ratio, gap.drag, gap.open_flux_ratio
+        );
+        assert!((measured / gap.flux_ratio - 1.0).abs() < 1e-6);
+        if gap.drag != 0.0 {
+            assert!((gap.flux_ratio - 1.0).abs() < 1e-9, "{gap:?}");
+        } else {
+            assert_eq!(gap.flux_ratio, gap.open_flux_ratio);
+        }
+    }
+    // the over-permeable cases must all be fixed
+    for tau in [0.8, 1.0] {
+        for (a, w) in [(2.25, 0.5), (2.5, 1.0), (2.3, 1.7)] {
+            let (r, _) = uniform(tau, a, w, Some(GapClosure::default()));
+            assert!((r - 1.0).abs() < 1e-6, "tau {tau} a {a} w {w}: {r}");
+        }
+    }
+}
+
+/// Slot between two PSM walls symmetric about y = yc with aperture w(x) (polyline sampled
+/// at every cell face), Zou–He pressure ends. Returns (Q/Q_cl, F_upper/F_cl, steps).
+fn taper(
+    w: &dyn Fn(f64) -> f64,
+    w0: f64,
+    nx: usize,
+    tau: f64,
+    yc_off: f64,
+    closure: Option<GapClosure>,
+) -> (f64, f64, u64) {
+    let ny = (w0.ceil() as usize) + 6;
+    let yc = ny as f64 / 2.0 + yc_off;
+    let nu = (tau - 0.5) / 3.0;
+    let dp = 0.002;
+    let mut cfg = Config::new(nx, ny, tau)
+        .with_side(Side::West, Bc::Pressure { dp })
+        .with_side(Side::East, Bc::Pressure { dp: 0.0 });
+    cfg.gap_closure = closure;
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    let (l, r) = (-1.0, nx as f64 + 1.0);
+    let top = ny as f64 + 2.0;
+    let xs: Vec<f64> = (0..=nx + 2).map(|i| l + i as f64).collect();
+    let mut upper: Vec<[f64; 2]> = xs.iter().map(|&x| [x, yc + w(x) / 2.0]).collect();
+    upper.extend([[r, top], [l, top]]);
+    let mut lower: Vec<[f64; 2]> = xs.iter().rev().map(|&x| [x, yc - w(x) / 2.0]).collect();
+    lower.extend([[l, -2.0], [r, -2.0]]);
+    lat.set_objects(vec![
+        SolidObject::rigid(upper, [0.0; 2]).unwrap(),
+        SolidObject::rigid(lower, [0.0; 2]).unwrap(),
+    ])
+    .unwrap();
+    let (steps, res) = run_to_steady(&mut lat, 500, 1e-8, 150_000).unwrap();
+    if res >= 1e-8 {
+        println!("  (not steady: residual {res:.1e} after {steps} steps)");
+    }
+    let m = 20_000;
+    let (xa, xb) = (0.5, nx as f64 - 0.5);
+    let h = (xb - xa) / m as f64;
+    let resist: f64 = (0..m)
+        .map(|i| 12.0 * nu / w(xa + (i as f64 + 0.5) * h).powi(3) * h)
+        .sum();
+    let q_cl = dp / resist;
+    let q = lat.flux_through_column_face(nx / 2);
+    let mut fy_cl = 0.5 * dp;
+    let mut acc = 0.0;
+    for i in 0..m {
+        let x = xa + (i as f64 + 0.5) * h;
+        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
+        let p = dp - q_cl * acc;
+        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
+        fy_cl += p * h;
+    }
+    let fy: f64 = lat.face_forces(0, 2.0).unwrap().iter().map(|f| f[1]).sum();
+    (q / q_cl, fy / fy_cl, steps)
+}
+
+/// Linear taper w0 = 10 → w1 over 160 cells.
+fn linear(w1: f64) -> impl Fn(f64) -> f64 {
+    move |x: f64| 10.0 + (w1 - 10.0) * x / 160.0
+}
+
+/// Parabolic taper w1 + (10 − w1)(1 − x/L)², L = 160: flat at the narrow end, so a long
+/// stretch near w1 (a shape not used in any calibration).
+fn parabolic(w1: f64) -> impl Fn(f64) -> f64 {
+    move |x: f64| w1 + (10.0 - w1) * (1.0 - x / 160.0).powi(2)
+}
+
+#[test]
+fn tapered_slot_to_below_one_cell_follows_cubic_law_with_closure() {
+    // Validation (not calibration): the linear taper of `slot.rs` down to 2 and ¼ cell,
+    // slot centred on a cell face. Issue bound: flux and upper-wall load within 5 % of the
+    // cubic-law integral Δp / ∫12μ/w³ dx and of ∫p dx. Unclosed, the same runs give
+    // Q/Q_cl = 1.06 … 11.7 (docs/validation/lbm.md).
+    for tau in [0.6, 0.8, 1.0] {
+        for w1 in [2.0, 0.25] {
+            let t = std::time::Instant::now();
+            let (q, f, steps) = taper(
+                &linear(w1),
+                10.0,
+                160,
+                tau,
+                0.0,
+                Some(GapClosure::default()),
+            );
+            println!(
+                "closed linear taper 10->{w1} tau {tau}: Q/Q_cl = {q:.4}, F/F_cl = {f:.4} ({steps} steps, {:.2} s)",
+                t.elapsed().as_secs_f64()
+            );
+            assert!((q - 1.0).abs() < 0.05, "tau {tau} w1 {w1}: flux ratio {q}");
+            assert!((f - 1.0).abs() < 0.05, "tau {tau} w1 {w1}: load ratio {f}");
+        }
+    }
+}
+
+#[test]
+fn parabolic_taper_follows_cubic_law_with_closure() {
+    // Second validation shape: parabolic taper to one cell (unclosed Q/Q_cl = 1.85 at
+    // τ = 0.6). Same 5 % bounds.
+    for tau in [0.6, 0.8, 1.0] {
+        let t = std::time::Instant::now();
+        let (q, f, steps) = taper(
+            &parabolic(1.0),
+            10.0,
+            160,
+            tau,
+            0.0,
+            Some(GapClosure::default()),
+        );
+        println!(
+            "closed parabolic taper 10->1 tau {tau}: Q/Q_cl = {q:.4}, F/F_cl = {f:.4} ({steps} steps, {:.2} s)",
+            t.elapsed().as_secs_f64()
+        );
+        assert!((q - 1.0).abs() < 0.05, "tau {tau}: flux ratio {q}");
+        assert!((f - 1.0).abs() < 0.05, "tau {tau}: load ratio {f}");
+    }
+}
+
+#[test]
+fn closure_drag_balances_momentum_exactly() {
+    // Periodic 1.4-cell slot (two partial cells) driven by a pressure jump Δp at the seam:
+    // per step the jump injects Δp·(N − 1/3) of x-momentum (N active rows, derivation in
+    // psm.rs). With the closure the walls take it through Ω^s, links *and* the drag's
+    // reaction; the total must match to round-off and the steady residual (1e-8), and the
+    // drag must carry a real share of it (it is what fixes the flux).
+    let (tau, dp) = (0.8, 1e-5);
+    let ny = 8;
+    let mut cfg = Config::new(1, ny, tau);
+    cfg.pressure_drop_x = dp;
+    cfg.gap_closure = Some(GapClosure::default());
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    lat.set_objects(vec![
+        SolidObject::rectangle(-1.0, -1.0, 2.0, 3.3, [0.0; 2]).unwrap(),
+        SolidObject::rectangle(-1.0, 4.7, 2.0, ny as f64 + 1.0, [0.0; 2]).unwrap(),
+    ])
+    .unwrap();
+    assert!(lat.closed_gaps()[0].drag > 0.0);
+    run_to_steady(&mut lat, 500, 1e-13, 2_000_000).unwrap();
+    let n = (0..ny)
+        .filter(|&y| lat.cell_kind(0, y) != kind::SOLID)
+        .count() as f64;
+    let fx: f64 = lat.object_forces().iter().map(|f| f.total()[0]).sum();
+    let fd: f64 = lat.object_forces().iter().map(|f| f.drag[0]).sum();
+    let expect = dp * (n - 1.0 / 3.0);
+    let rel = (fx - expect).abs() / expect;
+    println!(
+        "closure momentum balance: rel err {rel:.2e}, drag share {:.3}",
+        fd / fx
+    );
+    assert!(rel < 1e-8, "{fx} vs {expect}");
+    assert!(fd / fx > 0.1, "drag share {}", fd / fx);
+    // the two walls share the drag reaction equally
+    let f = lat.object_forces();
+    assert!((f[0].drag[0] - f[1].drag[0]).abs() < 1e-15 * fd.abs().max(1e-300));
+}
+
+/// Closed wedge-shaped void (aperture 3 → 0.4 cell over x ∈ [6, 42]) between two rock
+/// objects that meet along y = 6 outside it, walls moving apart at ±v.
+fn wedge(dy: f64, v: f64) -> Vec<SolidObject> {
+    let (nx, ny, ym) = (48.0, 12.0, 6.0);
+    let (x0, x1) = (6.0, 42.0);
+    let w = |x: f64| 3.0 + (0.4 - 3.0) * (x - x0) / (x1 - x0) + 2.0 * dy;
+    let xs: Vec<f64> = (0..=36).map(|i| x0 + i as f64).collect();
+    let mut upper = vec![[-1.0, ym], [x0, ym]];
+    upper.extend(xs.iter().map(|&x| [x, ym + w(x) / 2.0]));
+    upper.extend([
+        [x1, ym],
+        [nx + 1.0, ym],
+        [nx + 1.0, ny + 1.0],
+        [-1.0, ny + 1.0],
+    ]);
+    let mut lower = vec![
+        [-1.0, ym],
+        [-1.0, -1.0],
+        [nx + 1.0, -1.0],
+        [nx + 1.0, ym],
+        [x1, ym],
+    ];
+    lower.extend(xs.iter().rev().map(|&x| [x, ym - w(x) / 2.0]));
+    lower.push([x0, ym]);
+    vec![
+        SolidObject::rigid(upper, [0.0, v]).unwrap(),
+        SolidObject::rigid(lower, [0.0, -v]).unwrap(),
+    ]
+}
+
+fn wedge_lattice(tau: f64) -> Lattice {
+    let mut cfg = Config::new(48, 12, tau);
+    cfg.gap_closure = Some(GapClosure::default());
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    lat.set_objects(wedge(0.0, 0.0)).unwrap();
+    lat.set_equilibrium(|x, _| (0.002 + 0.002 * (x as f64 / 48.0), [0.0; 2]));
+    lat
+}
+
+#[test]
+fn closure_conserves_the_fluid_of_a_closed_wedge() {
+    // A closed wedge sloshing for 5000 steps with the closure active in every column: the
+    // drag's Guo source has zero mass, so Σδp is conserved to round-off (1e-10 relative, as
+    // the unclosed closed slot) and nothing enters the solid cells (< 1e-6).
+    for tau in [0.6, 1.0] {
+        let mut lat = wedge_lattice(tau);
+        let with_drag = lat.closed_gaps().iter().filter(|g| g.drag != 0.0).count();
+        assert!(with_drag >= 30, "{with_drag} columns with drag");
+        let m0 = lat.total_mass();
+        lat.run(5000).unwrap();
+        let m1 = lat.total_mass();
+        println!("wedge tau {tau}: mass drift {:.2e}", (m1 - m0) / m0);
+        assert!(((m1 - m0) / m0).abs() < 1e-10);
+        assert!(lat.fluid_in_solid_cells() < 1e-6 * m0);
+    }
+}
+
+#[test]
+fn closure_is_deterministic_and_incremental_updates_match_a_rebuild() {
+    // Moving the walls with update_object must give the same gaps and drags as a full
+    // set_objects (the closure is recomputed for the touched columns), and the run must be
+    // bit-identical with 1 and 2 threads.
+    let mut a = wedge_lattice(0.8);
+    let mut b = a.clone();
+    let new = wedge(0.35, 0.002);
+    a.update_object(0, new[0].clone()).unwrap();
+    a.update_object(1, new[1].clone()).unwrap();
+    b.set_objects(new).unwrap();
+    assert_eq!(a.closed_gaps(), b.closed_gaps());
+    let run = |lat: &Lattice, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut l = lat.clone();
+            l.run(300).unwrap();
+            (l.fields(), l.object_forces().to_vec())
+        })
+    };
+    let (fa, oa) = run(&a, 1);
+    let (fb, ob) = run(&b, 1);
+    let (f2, o2) = run(&a, 2);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&fa.ux), bits(&fb.ux));
+    assert_eq!(bits(&fa.dp), bits(&fb.dp));
+    assert_eq!(oa, ob);
+    assert_eq!(bits(&fa.ux), bits(&f2.ux));
+    assert_eq!(bits(&fa.dp), bits(&f2.dp));
+    assert_eq!(oa, o2);
+}
+
+#[test]
+fn bad_closure_settings_are_typed_errors() {
+    assert!(matches!(
+        GapClosure::new(0.0, 8.0),
+        Err(LbmError::InvalidParameter {
+            name: "gap_closure.full_below",
+            ..
+        })
+    ));
+    assert!(matches!(
+        GapClosure::new(6.0, 5.0),
+        Err(LbmError::InvalidParameter {
+            name: "gap_closure.off_above",
+            ..
+        })
+    ));
+    let mut cfg = Config::new(4, 4, 0.8);
+    cfg.gap_closure = Some(GapClosure {
+        full_below: f64::NAN,
+        off_above: 8.0,
+    });
+    assert!(Lattice::<f64>::new(cfg).is_err());
+}
+
+#[test]
+#[cfg_attr(not(feature = "slow-tests"), ignore)]
+fn taper_table_with_and_without_closure() {
+    // The table of docs/validation/lbm.md: linear and parabolic tapers, slot centred on a
+    // cell face (yc + 0) or on a cell row (yc + ½: near the tip both faces share cells),
+    // τ = 0.6, 0.8, 1.0, unclosed and closed, with wall time. Asserted: the 5 % bounds for
+    // every closed case centred on a face, and for the row-centred ones at τ ≥ 0.8 (at
+    // τ = 0.6 a one-cell gap centred on a row is far too tight and no stable drag opens it:
+    // measured and documented, not asserted).
+    for tau in [0.6, 0.8, 1.0] {
+        for w1 in [1.0, 0.5] {
+            for (name, off) in [
+                ("linear", 0.0),
+                ("linear", 0.5),
+                ("parabolic", 0.0),
+                ("parabolic", 0.5),
+            ] {
+                let f: Box<dyn Fn(f64) -> f64> = if name == "linear" {
+                    Box::new(linear(w1))
+                } else {
+                    Box::new(parabolic(w1))
+                };
+                let t0 = std::time::Instant::now();
+                let (q0, f0, s0) = taper(&*f, 10.0, 160, tau, off, None);
+                let t1 = std::time::Instant::now();
+                let (q1, f1, s1) = taper(&*f, 10.0, 160, tau, off, Some(GapClosure::default()));
+                let t2 = std::time::Instant::now();
+                println!(
+                    "| {name} | +{off} | {w1} | {tau} | {q0:.3} | {f0:.3} | {q1:.3} | {f1:.3} | {:.1} / {:.1} s ({s0} / {s1} steps) |",
+                    (t1 - t0).as_secs_f64(),
+                    (t2 - t1).as_secs_f64()
+                );
+                if off == 0.0 || tau >= 0.8 {
+                    assert!(
+                        (q1 - 1.0).abs() < 0.05,
+                        "{name} +{off} w1 {w1} tau {tau}: Q {q1}"
+                    );
+                    assert!(
+                        (f1 - 1.0).abs() < 0.05,
+                        "{name} +{off} w1 {w1} tau {tau}: F {f1}"
+                    );
+                }
+            }
+        }
+    }
+}
