@@ -2,9 +2,9 @@
 //!
 //! Outputs go to `out/<scene name>/` (or `out_dir`); prints the errors against the universal
 //! KGD solution and the wall time.
-use hydrofrac::kgd::{KgdScene, summary_table};
+mod common;
+
 use hydrofrac::scene::SceneSpec;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -18,57 +18,5 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .next()
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
-    run(&spec, &out)
-}
-
-fn run(spec: &SceneSpec, out: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
-    let mut scene = KgdScene::new(spec)?;
-    if std::env::var_os("KGD_STEP_LOG").is_some() {
-        // per-step diagnostics (kgd.rs `set_step_log`)
-        scene.set_step_log(&out.join("steps.csv"))?;
-    }
-    println!(
-        "{}: K = {:.4}, h = {:.3e} m, {} elements, cohesive length {:.3e} m",
-        spec.name,
-        spec.dimensionless_toughness(),
-        scene.element_size(),
-        scene.elements(),
-        spec.cohesive_length()
-    );
-    let t_end = spec.run.end_time;
-    let bar = ProgressBar::new(1000);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {percent:>3}% t = {msg} s, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let result = scene.run(|t| {
-        bar.set_position((1000.0 * t / t_end) as u64);
-        bar.set_message(format!("{t:.3}"));
-    });
-    if std::env::var_os("KGD_DEBUG").is_some() {
-        let n = scene.history.len();
-        for s in scene.history.iter().step_by((n / 60).max(1)) {
-            eprintln!(
-                "t {:.4} p {:.0} w {:.3e} l {:.4} ff {:.4} dmg {:.4} coh {:.4} kin {:.2e} str {:.2e} bal {:.1e} Vs {:.3e} Vf {:.3e}",
-                s.t,
-                s.inlet_pressure,
-                s.inlet_aperture,
-                s.half_length,
-                s.fluid_front,
-                s.damaged_front,
-                s.cohesive_tip,
-                s.kinetic,
-                s.strain,
-                s.balance,
-                s.solid_volume,
-                s.fracture_volume
-            );
-        }
-    }
-    let summary = result?;
-    bar.finish();
-    scene.write_outputs(out, &summary)?;
-    println!("{}", summary_table(&summary));
-    println!("outputs in {}", out.display());
-    Ok(())
+    common::run_scene(&spec, &out)
 }

@@ -660,57 +660,37 @@ impl KgdScene {
             .collect();
         // the fluid's stations may lag the solid's by the facets inserted since its last step:
         // place them by arc length from the well (the path is straight and fixed, y = 0)
-        let ps = sv.station_pressures();
         let st = &sv.config().stations;
         let (kw, cell_well) = match sv.config().well {
             hydrofrac_lubrication::Well::Station(k) => (k, false),
             hydrofrac_lubrication::Well::Cell(k) => (k, true),
             _ => (0, false),
         };
-        // arc length of the well in the fluid's coordinates
-        let s_well = if cell_well {
-            sv.cell_centres()[kw]
+        // the fluid's pressure nodes (arc lengths) and values: the cell boundaries with the
+        // interpolated station pressures, or, with station-centred cells, the cell centres
+        let (nodes, vals): (&[f64], Vec<f64>) = if cell_well {
+            (sv.cell_centres(), sv.cell_pressures().to_vec())
         } else {
-            st[kw]
+            (st, sv.station_pressures())
         };
-        let rel: Vec<f64> = st.iter().map(|s| s - s_well).collect();
-        let cells_p = sv.cell_pressures();
-        let rel_c: Vec<f64> = sv.cell_centres().iter().map(|s| s - s_well).collect();
-        let p: Vec<f64> = if cell_well {
-            // station-centred cells: the pressure unknowns sit on the stations
-            xs.iter()
-                .map(|&x| {
-                    let d = x - xs[ws];
-                    match rel_c.iter().position(|&r| r >= d - 1e-9 * self.h) {
-                        Some(i) if (rel_c[i] - d).abs() <= 1e-9 * self.h => {
-                            cells_p[i] - self.sigma0
-                        }
-                        Some(0) | None => f64::NAN,
-                        Some(i) => {
-                            let th = (d - rel_c[i - 1]) / (rel_c[i] - rel_c[i - 1]);
-                            cells_p[i - 1] + th * (cells_p[i] - cells_p[i - 1]) - self.sigma0
-                        }
+        let rel: Vec<f64> = nodes.iter().map(|s| s - nodes[kw]).collect();
+        let p: Vec<f64> = xs
+            .iter()
+            .map(|&x| {
+                let d = x - xs[ws];
+                match rel.iter().position(|&r| r >= d - 1e-12 * self.h) {
+                    Some(0) if (rel[0] - d).abs() > 1e-9 * self.h => f64::NAN,
+                    Some(i) if (rel[i] - d).abs() <= 1e-9 * self.h => vals[i] - self.sigma0,
+                    Some(i) => {
+                        let th = (d - rel[i - 1]) / (rel[i] - rel[i - 1]);
+                        vals[i - 1] + th * (vals[i] - vals[i - 1]) - self.sigma0
                     }
-                })
-                .collect()
-        } else {
-            xs.iter()
-                .map(|&x| {
-                    let d = x - xs[ws];
-                    match rel.iter().position(|&r| r >= d - 1e-12 * self.h) {
-                        Some(0) if (rel[0] - d).abs() > 1e-9 * self.h => f64::NAN,
-                        Some(i) if (rel[i] - d).abs() <= 1e-9 * self.h => ps[i] - self.sigma0,
-                        Some(i) => {
-                            let th = (d - rel[i - 1]) / (rel[i] - rel[i - 1]);
-                            ps[i - 1] + th * (ps[i] - ps[i - 1]) - self.sigma0
-                        }
-                        None => f64::NAN,
-                    }
-                })
-                .collect()
-        };
+                    None => f64::NAN,
+                }
+            })
+            .collect();
         smp.inlet_aperture = w[ws];
-        smp.inlet_pressure = if cell_well { cells_p[kw] } else { ps[kw] } - self.sigma0;
+        smp.inlet_pressure = vals[kw] - self.sigma0;
         // the two wings: stations ws → 0 and ws → m−1
         let wings: [Vec<usize>; 2] = [(0..=ws).rev().collect(), (ws..m).collect()];
         let w_min = 0.02 * w[ws].max(0.0);
@@ -765,8 +745,8 @@ impl KgdScene {
         // fluid front from the solver's arc lengths
         let (f0, f1) = sv.fronts();
         let ff = [
-            f0.map(|s| s_well - s).unwrap_or(0.0),
-            f1.map(|s| s - s_well).unwrap_or(0.0),
+            f0.map(|s| nodes[kw] - s).unwrap_or(0.0),
+            f1.map(|s| s - nodes[kw]).unwrap_or(0.0),
         ];
         smp.half_length = 0.5 * (tip[0] + tip[1]);
         smp.cohesive_tip = 0.5 * (coh[0] + coh[1]);

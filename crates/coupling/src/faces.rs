@@ -26,17 +26,23 @@ impl FacePolyline {
     pub fn is_empty(&self) -> bool {
         self.positions.is_empty()
     }
-    /// Left unit normal of segment k (rotate the direction node k → k+1 by +90°).
-    pub fn segment_left_normal(&self, k: usize) -> [f64; 2] {
+    /// Length of segment k (m).
+    pub fn segment_length(&self, k: usize) -> f64 {
         let (a, b) = (self.positions[k], self.positions[k + 1]);
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let l = (dx * dx + dy * dy).sqrt();
-        if l > 0.0 {
-            [-dy / l, dx / l]
-        } else {
-            [0.0, 0.0]
-        }
+        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
     }
+    /// Left unit normal of segment k (rotate the direction node k → k+1 by +90°; zero for a
+    /// zero-length segment).
+    pub fn segment_left_normal(&self, k: usize) -> [f64; 2] {
+        left_normal(self.positions[k], self.positions[k + 1]).unwrap_or([0.0, 0.0])
+    }
+}
+
+/// Left unit normal of the direction a → b (rotated by +90°); `None` when a = b.
+pub(crate) fn left_normal(a: [f64; 2], b: [f64; 2]) -> Option<[f64; 2]> {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l = (dx * dx + dy * dy).sqrt();
+    (l > 0.0).then(|| [-dy / l, dx / l])
 }
 
 /// The two faces of one crack with paired stations: station k of `upper` faces station k of
@@ -236,8 +242,7 @@ impl FaceLoads {
         for (l, c) in self.cracks.iter().zip(&b.cracks) {
             for (t, f) in [(&l.upper, &c.upper), (&l.lower, &c.lower)] {
                 for (k, tk) in t.iter().enumerate() {
-                    let (a, bb) = (f.positions[k], f.positions[k + 1]);
-                    let len = ((bb[0] - a[0]).powi(2) + (bb[1] - a[1]).powi(2)).sqrt();
+                    let len = f.segment_length(k);
                     r[0] += tk[0] * len;
                     r[1] += tk[1] * len;
                 }
@@ -294,8 +299,7 @@ impl PressureReference {
                     continue;
                 }
                 for j in 0..m.saturating_sub(1) {
-                    let (a, bb) = (face.positions[j], face.positions[j + 1]);
-                    let len = ((bb[0] - a[0]).powi(2) + (bb[1] - a[1]).powi(2)).sqrt();
+                    let len = face.segment_length(j);
                     let n = face.segment_left_normal(j);
                     for k in [j, j + 1] {
                         nodal[k][0] += sign * sigma0 * 0.5 * len * n[0];

@@ -220,15 +220,27 @@ impl<L: CohesiveLaw> FemSolid<L> {
             .chain(lo.iter().zip(&l.lower_nodal))
             .map(|(&n, f)| (n, [f[0] * th, f[1] * th]))
             .collect();
-        self.fe_before.clear();
-        self.fe_before
-            .extend_from_slice(self.model.external_force());
-        self.model.clear_facet_pressures();
-        self.model.set_nodal_forces(&list)?;
+        self.set_loads(|m| {
+            m.clear_facet_pressures();
+            m.set_nodal_forces(&list)
+        })
+    }
+
+    /// Sets new loads on the model with `set`, keeping the external force from before in
+    /// `fe_before` (the central-difference prediction's first half-kick) and, with rekicked
+    /// loads, re-applying the last half-kick with the change.
+    fn set_loads(
+        &mut self,
+        set: impl FnOnce(&mut Model<L>) -> Result<(), FemError>,
+    ) -> Result<(), FemAdapterError> {
+        if self.rekick || self.held.is_some() {
+            self.fe_before.clear();
+            self.fe_before
+                .extend_from_slice(self.model.external_force());
+        }
+        set(&mut self.model)?;
         if self.rekick {
-            let before = std::mem::take(&mut self.fe_before);
-            self.model.rekick_load_change(&before, self.dt)?;
-            self.fe_before = before;
+            self.model.rekick_load_change(&self.fe_before, self.dt)?;
         }
         Ok(())
     }
@@ -330,14 +342,8 @@ impl<L: CohesiveLaw> FemSolid<L> {
             .upper
             .windows(2)
             .map(|p| {
-                let (a, b) = (coords[p[0] as usize], coords[p[1] as usize]);
-                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-                let l = (dx * dx + dy * dy).sqrt();
-                if l > 0.0 {
-                    [-dy / l, dx / l]
-                } else {
-                    [0.0, 0.0]
-                }
+                crate::faces::left_normal(coords[p[0] as usize], coords[p[1] as usize])
+                    .unwrap_or([0.0, 0.0])
             })
             .collect();
         self.lists
@@ -739,28 +745,14 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
             self.dropped_shear = self.dropped_shear.max(su).max(sl);
             list.push((facets[k], p));
         }
-        if self.rekick {
-            self.fe_before.clear();
-            self.fe_before
-                .extend_from_slice(self.model.external_force());
-            self.model.set_facet_pressures(&list)?;
-            let before = std::mem::take(&mut self.fe_before);
-            self.model.rekick_load_change(&before, self.dt)?;
-            self.fe_before = before;
-            return Ok(());
-        }
         if let Some(held) = self.held.as_mut() {
-            self.fe_before.clear();
-            self.fe_before
-                .extend_from_slice(self.model.external_force());
             for (f, p) in list.iter_mut() {
                 let l = 2.0 * *p - held.get(f).copied().unwrap_or(0.0);
                 held.insert(*f, l);
                 *p = l;
             }
         }
-        self.model.set_facet_pressures(&list)?;
-        Ok(())
+        self.set_loads(|m| m.set_facet_pressures(&list))
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), Self::Error> {

@@ -15,6 +15,7 @@
 //! by the node ids of its end stations on either face (an insertion that duplicates a tip node
 //! leaves one face's ids of the tip cell unchanged); new cells start empty.
 
+use crate::faces::left_normal;
 use crate::{FaceLoads, FluidModel, FluidStep, SolidBoundary};
 use hydrofrac_lubrication::{
     Fluid, FrontModel, Geometry, LubricationConfig, LubricationError, LubricationSolver,
@@ -202,35 +203,21 @@ impl FluidModel for LubricationFluid {
                 ((mid[k][0] - mid[k - 1][0]).powi(2) + (mid[k][1] - mid[k - 1][1]).powi(2)).sqrt();
             s[k] = s[k - 1] + d;
         }
+        // per station: the mid-line normal (openings and station-cell loads along it), the
+        // tributary length, and whether both faces share the node (a crack tip)
+        self.normals.clear();
+        self.tributary.clear();
+        self.shared.clear();
         self.apertures.clear();
         for k in 0..m {
-            let (a, bb) = (mid[k.saturating_sub(1)], mid[(k + 1).min(m - 1)]);
-            let (tx, ty) = (bb[0] - a[0], bb[1] - a[1]);
-            let tl = (tx * tx + ty * ty).sqrt();
-            let n = if tl > 0.0 {
-                [-ty / tl, tx / tl]
-            } else {
-                [0.0, 1.0]
-            };
+            let n = left_normal(mid[k.saturating_sub(1)], mid[(k + 1).min(m - 1)])
+                .unwrap_or([0.0, 1.0]);
             let g = [
                 u.positions[k][0] - l.positions[k][0],
                 u.positions[k][1] - l.positions[k][1],
             ];
             self.apertures.push(g[0] * n[0] + g[1] * n[1]);
-        }
-        // station-cell bookkeeping: mid-line normals, tributary lengths, shared (tip) nodes
-        self.normals.clear();
-        self.tributary.clear();
-        self.shared.clear();
-        for k in 0..m {
-            let (a, bb) = (mid[k.saturating_sub(1)], mid[(k + 1).min(m - 1)]);
-            let (tx, ty) = (bb[0] - a[0], bb[1] - a[1]);
-            let tl = (tx * tx + ty * ty).sqrt();
-            self.normals.push(if tl > 0.0 {
-                [-ty / tl, tx / tl]
-            } else {
-                [0.0, 1.0]
-            });
+            self.normals.push(n);
             let lo = if k > 0 { s[k] - s[k - 1] } else { 0.0 };
             let hi = if k + 1 < m { s[k + 1] - s[k] } else { 0.0 };
             self.tributary.push(0.5 * (lo + hi));
@@ -242,21 +229,14 @@ impl FluidModel for LubricationFluid {
             self.inverse_masses
                 .extend((0..m).map(|k| u.inverse_masses[k] + l.inverse_masses[k]));
         }
-        if self.use_compliance
-            && step.response_time2 > 0.0
-            && u.inverse_masses.len() == m
-            && l.inverse_masses.len() == m
-        {
+        if self.use_compliance && step.response_time2 > 0.0 && self.inverse_masses.len() == m {
             for k in 0..m {
-                let lo = if k > 0 { s[k] - s[k - 1] } else { 0.0 };
-                let hi = if k + 1 < m { s[k + 1] - s[k] } else { 0.0 };
-                let trib = 0.5 * (lo + hi);
                 // a node shared by both faces (a crack tip) gets equal and opposite pressure
                 // forces from the two faces: the opening there cannot respond
-                let c = if u.node_ids[k] == l.node_ids[k] {
+                let c = if self.shared[k] {
                     0.0
                 } else {
-                    step.response_time2 * (u.inverse_masses[k] + l.inverse_masses[k]) * trib
+                    step.response_time2 * self.inverse_masses[k] * self.tributary[k]
                 };
                 self.compliance.push(c);
             }

@@ -1068,23 +1068,13 @@ impl LubricationSolver {
                     piv = i;
                 }
             }
+            // rows k ..= k+2 hold no columns left of k (eliminated) nor right of k+4, and row i
+            // stores column j at j + 2 − i ∈ [0, 6] for those: swap and eliminate over k ..= k+4
             if piv != k {
-                // swap rows k and piv over columns k ..= k + 4 (re-based)
-                let mut rk = [0.0; 7];
-                let mut rp = [0.0; 7];
                 for col in k..(k + 5).min(n) {
-                    rk[col + 2 - k] = if col + 2 >= piv && col + 2 - piv < 7 {
-                        self.band[piv][col + 2 - piv]
-                    } else {
-                        0.0
-                    };
-                    rp[col + 2 - k] = self.band[k][col + 2 - k];
-                }
-                for col in k..(k + 5).min(n) {
-                    self.band[k][col + 2 - k] = rk[col + 2 - k];
-                    if col + 2 >= piv && col + 2 - piv < 7 {
-                        self.band[piv][col + 2 - piv] = rp[col + 2 - k];
-                    }
+                    let t = self.band[k][col + 2 - k];
+                    self.band[k][col + 2 - k] = self.band[piv][col + 2 - piv];
+                    self.band[piv][col + 2 - piv] = t;
                 }
                 self.r.swap(k, piv);
             }
@@ -1095,9 +1085,7 @@ impl LubricationSolver {
                     continue;
                 }
                 for col in k..(k + 5).min(n) {
-                    if col + 2 >= i && col + 2 - i < 7 {
-                        self.band[i][col + 2 - i] -= m * self.band[k][col + 2 - k];
-                    }
+                    self.band[i][col + 2 - i] -= m * self.band[k][col + 2 - k];
                 }
                 self.r[i] -= m * self.r[k];
             }

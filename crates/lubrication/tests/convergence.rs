@@ -1,7 +1,5 @@
 //! Convergence orders of hydrofrac-lubrication against closed forms.
-#[path = "integration.rs"]
-#[allow(dead_code)]
-mod integration;
+mod common;
 
 #[test]
 fn rigid_slot_error_falls_at_second_order_in_h_with_dt_refined_as_h_squared() {
@@ -10,7 +8,7 @@ fn rigid_slot_error_falls_at_second_order_in_h_with_dt_refined_as_h_squared() {
     let mut prev = None;
     for (n, steps) in [(25, 100), (50, 400), (100, 1600)] {
         let t0 = std::time::Instant::now();
-        let e = integration::rigid_slot_error(n, steps);
+        let e = common::rigid_slot_error(n, steps);
         println!(
             "rigid slot: {n} cells, {steps} steps: max error {e:.3e} ({:?})",
             t0.elapsed()
