@@ -141,15 +141,18 @@ pub struct NumericsSpec {
     /// cell-pressure checkerboard that the FEM's half-and-half facet loads cannot see
     /// (docs/validation/scenes.md). 0 = off.
     pub pressure_stabilisation: f64,
-    /// `true` (default): the stabilisation flux is the fourth difference
+    /// `true`: the stabilisation flux is the fourth difference
     /// α(J_f − ½(J_{f−1} + J_{f+1})) of the pressure jumps J (it vanishes on a linear pressure,
     /// so it adds no conductance to a smooth flow); `false`: the plain jump flux α J_f (an
-    /// extra conductance, an equivalent residual aperture (12 μ L α)^{1/3}).
+    /// extra conductance, an equivalent residual aperture (12 μ L α)^{1/3}). Default `false`:
+    /// the fourth difference does not yet keep the coupled scenes stable
+    /// (docs/validation/scenes.md).
     pub fourth_difference_stabilisation: bool,
-    /// `true` (default): the fluid's cells are centred on the solid's face stations (pressure
+    /// `true`: the fluid's cells are centred on the solid's face stations (pressure
     /// where the displacements are, lumped nodal loads, no pressure mode invisible to the
     /// solid; `LubricationFluid::with_station_cells`); `false`: one cell per crack facet with
-    /// the facet pressure as load (needs `pressure_stabilisation` > 0).
+    /// the facet pressure as load (needs `pressure_stabilisation` > 0). Default `false`: station
+    /// cells do not yet keep the coupled scenes stable (docs/validation/scenes.md).
     pub station_cells: bool,
     /// Far-field edges (`left`, `right`, `top`, `bottom`): `false` (default) = fixed (clamped);
     /// `true` = absorbing Lysmer–Kuhlemeyer dashpots (free edges; the initial static solve of the
@@ -172,8 +175,8 @@ impl Default for NumericsSpec {
             tip_lag: false,
             lockstep: true,
             pressure_stabilisation: 1.0,
-            fourth_difference_stabilisation: true,
-            station_cells: true,
+            fourth_difference_stabilisation: false,
+            station_cells: false,
             absorbing_boundary: false,
         }
     }
