@@ -71,6 +71,17 @@ fn normal_curve(law: &PprLaw, dt: f64, n: usize, upto: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Tt(Δn fixed, Δt) along the envelope at the given Δt, in µm / MPa.
+fn tangential_curve(law: &PprLaw, dn: f64, dts: impl Iterator<Item = f64>) -> Vec<(f64, f64)> {
+    dts.map(|dt| {
+        (
+            dt * 1e6,
+            law.evaluate(&law.initial_state(), dn, dt).traction_t / 1e6,
+        )
+    })
+    .collect()
+}
+
 fn main() -> Result<(), Box<dyn Error>> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/img");
     std::fs::create_dir_all(dir)?;
@@ -100,18 +111,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         ));
     }
     for f in [0.0, 0.5] {
-        let c = (0..=400)
-            .map(|k| {
-                let dt = 1.1 * law.delta_t() * (k as f64 / 200.0 - 1.0);
-                (
-                    dt * 1e6,
-                    law.evaluate(&law.initial_state(), f * law.delta_n(), dt)
-                        .traction_t
-                        / 1e6,
-                )
-            })
-            .collect();
-        curves.push((format!("Tt at Δn = {f} δn"), c));
+        let dts = (0..=400).map(|k| 1.1 * law.delta_t() * (k as f64 / 200.0 - 1.0));
+        curves.push((
+            format!("Tt at Δn = {f} δn"),
+            tangential_curve(&law, f * law.delta_n(), dts),
+        ));
     }
     plot(
         &format!("{dir}/ppr-seed-mixed.svg"),
@@ -151,18 +155,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         ));
     }
     for f in [0.0, 0.3] {
-        let c = (0..=400)
-            .map(|k| {
-                let dt = 1.05 * law.delta_t() * k as f64 / 400.0;
-                (
-                    dt * 1e6,
-                    law.evaluate(&law.initial_state(), f * law.delta_n(), dt)
-                        .traction_t
-                        / 1e6,
-                )
-            })
-            .collect();
-        curves.push((format!("Tt at Δn = {f} δn"), c));
+        let dts = (0..=400).map(|k| 1.05 * law.delta_t() * k as f64 / 400.0);
+        curves.push((
+            format!("Tt at Δn = {f} δn"),
+            tangential_curve(&law, f * law.delta_n(), dts),
+        ));
     }
     plot(
         &format!("{dir}/ppr-intrinsic.svg"),

@@ -5,7 +5,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{fd5, log_between, params, tanh_sinh};
+use common::{breakpoints, fd5, params, tanh_sinh, uncut_point};
 use hydrofrac_ppr::PprLaw;
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::{Config, TestRng, TestRunner};
@@ -33,10 +33,7 @@ fn main() {
         let (dn0, dt0) = (law.delta_n(), law.delta_t());
         let (xb, yb) = (law.conjugate_delta_n() / dn0, law.conjugate_delta_t() / dt0);
         // Gradient of Ψ.
-        let (x, y) = (
-            log_between(next(), 1e-5, 0.97) * xb,
-            log_between(next(), 1e-5, 0.97) * yb,
-        );
+        let (x, y) = uncut_point(&law, next(), next(), 1e-5);
         let r = law.evaluate(&law.initial_state(), x * dn0, y * dt0);
         let hn = 1e-2 * x.min(1.0 - x).min(xb - x) / p.alpha * dn0;
         let ht = 1e-2 * y.min(1.0 - y).min(yb - y) / p.beta * dt0;
@@ -49,23 +46,7 @@ fn main() {
                 (r.traction_t - fd5(|d| law.potential(x * dn0, d), y * dt0, ht)).abs() / p.tau_max,
             );
         // Energy integral (normal mode), split as in the test.
-        let mut pts = vec![0.0];
-        if law.is_intrinsic() {
-            let c = (law.m() / p.alpha).min(p.lambda_n);
-            pts.push(c * dn0);
-            let mut z = c;
-            if p.lambda_n > c {
-                pts.push(p.lambda_n * dn0);
-                z = p.lambda_n;
-            }
-            while z * 10.0 < 1.0 {
-                z *= 10.0;
-                pts.push(z * dn0);
-            }
-        } else {
-            pts.push(0.5 * dn0);
-        }
-        pts.push(dn0);
+        let pts = breakpoints(dn0, p.lambda_n, law.m(), p.alpha);
         let fresh = law.initial_state();
         let w: f64 = pts
             .windows(2)

@@ -6,8 +6,16 @@ use nalgebra::Matrix2;
 
 /// `a` if `c`, else `b` (the compiler chooses branch or select).
 #[inline(always)]
-pub(crate) fn sel(c: bool, a: f64, b: f64) -> f64 {
+fn sel(c: bool, a: f64, b: f64) -> f64 {
     if c { a } else { b }
+}
+
+/// Energy ∫₀^d (t0 + k s) ds under the unloading line through (dmax, a) with slope k,
+/// t0 = a − k dmax its traction at zero separation.
+#[inline(always)]
+fn line_energy(a: f64, k: f64, dmax: f64, d: f64) -> f64 {
+    let t0 = a - k * dmax;
+    t0 * d + 0.5 * k * d * d
 }
 
 /// Default extrinsic contact penalty and secant cap, as multiples of σmax/δn (τmax/δt).
@@ -246,19 +254,11 @@ impl PprLaw {
     /// Energy constant Γn of the papers (intrinsic: Γ̂n (α/m)^m, which may under/overflow for
     /// extreme m — the law itself never uses it; extrinsic: −φn or 1).
     pub fn gamma_n(&self) -> f64 {
-        if self.n.intrinsic {
-            self.n.gamma_hat * self.n.a_over_m.powf(self.n.expo)
-        } else {
-            self.n.gamma_hat
-        }
+        self.n.gamma()
     }
     /// Energy constant Γt of the papers (see [`PprLaw::gamma_n`]).
     pub fn gamma_t(&self) -> f64 {
-        if self.t.intrinsic {
-            self.t.gamma_hat * self.t.a_over_m.powf(self.t.expo)
-        } else {
-            self.t.gamma_hat
-        }
+        self.t.gamma()
     }
     /// Initial stiffnesses (Kn0, Kt0) = (Dnn(0,0), Dtt(0,0)) of the intrinsic law (Pa/m);
     /// `None` for the extrinsic law, which has no elastic branch.
@@ -373,12 +373,17 @@ impl PprLaw {
         } else {
             self.p.phi_n * qn + self.p.phi_t * qt * gn
         };
-        let contact = if dn < 0.0 {
+        psi + self.contact_energy(dn)
+    }
+
+    /// Contact energy ½ Kc Δn² for Δn < 0 (capped at f64::MAX), else 0.
+    #[inline(always)]
+    fn contact_energy(&self, dn: f64) -> f64 {
+        if dn < 0.0 {
             (0.5 * self.kc * dn * dn).min(f64::MAX)
         } else {
             0.0
-        };
-        psi + contact
+        }
     }
 
     /// Pure: evaluates at separations (Δn, Δt) given the history; returns the updated
@@ -419,12 +424,8 @@ impl PprLaw {
         let y = adt * t.inv_delta;
         let (gn, gn1, gn2) = if x < 1.0 { n.g_all(x) } else { (0.0, 0.0, 0.0) };
         let (gt, gt1, gt2) = if y < 1.0 { t.g_all(y) } else { (0.0, 0.0, 0.0) };
-        let a = n.gamma_hat * gn + n.mac;
-        let a1 = n.gamma_hat * gn1 * n.inv_delta;
-        let a2 = n.gamma_hat * gn2 * n.inv_delta * n.inv_delta;
-        let b = t.gamma_hat * gt + t.mac;
-        let b1 = t.gamma_hat * gt1 * t.inv_delta;
-        let b2 = t.gamma_hat * gt2 * t.inv_delta * t.inv_delta;
+        let (a, a1, a2) = n.factor(gn, gn1, gn2);
+        let (b, b1, b2) = t.factor(gt, gt1, gt2);
         // Coupling factors B(y)/B(0), A(x)/A(0) ∈ [0, 1] inside the uncut region.
         let b_ratio = b * t.inv_at_zero;
         let a_ratio = a * n.inv_at_zero;
@@ -494,11 +495,7 @@ impl PprLaw {
         }
 
         // Reversible energy at the updated history.
-        let mut e = if dn < 0.0 {
-            (0.5 * self.kc * dn * dn).min(f64::MAX)
-        } else {
-            0.0
-        };
+        let mut e = self.contact_energy(dn);
         if !s.failed_n && !s.failed_t && s.dn_max == 0.0 && s.dt_max == 0.0 {
             if dnp > 0.0 || adt > 0.0 {
                 e += self.potential(dnp, adt);
@@ -507,8 +504,7 @@ impl PprLaw {
             if !s.failed_n && dnp > 0.0 {
                 e += bw
                     * if s.dn_max > 0.0 {
-                        let t0 = s.an - s.kn * s.dn_max;
-                        t0 * dnp + 0.5 * s.kn * dnp * dnp
+                        line_energy(s.an, s.kn, s.dn_max, dnp)
                     } else {
                         n.phi * n.q(x)
                     };
@@ -516,8 +512,7 @@ impl PprLaw {
             if !s.failed_t && adt > 0.0 {
                 e += aw
                     * if s.dt_max > 0.0 {
-                        let t0 = s.at - s.kt * s.dt_max;
-                        t0 * adt + 0.5 * s.kt * adt * adt
+                        line_energy(s.at, s.kt, s.dt_max, adt)
                     } else {
                         t.phi * t.q(y)
                     };
@@ -561,12 +556,8 @@ impl PprLaw {
         let gt = if int { ut * ut } else { 0.0 };
         let gt1 = if int { -2.0 * ut } else { 0.0 };
         let gt2 = if int { 2.0 } else { 0.0 };
-        let a = n.gamma_hat * gn + n.mac;
-        let a1 = n.gamma_hat * gn1 * n.inv_delta;
-        let a2 = n.gamma_hat * gn2 * n.inv_delta * n.inv_delta;
-        let b = t.gamma_hat * gt + t.mac;
-        let b1 = t.gamma_hat * gt1 * t.inv_delta;
-        let b2 = t.gamma_hat * gt2 * t.inv_delta * t.inv_delta;
+        let (a, a1, a2) = n.factor(gn, gn1, gn2);
+        let (b, b1, b2) = t.factor(gt, gt1, gt2);
         let b_ratio = b * t.inv_at_zero;
         let a_ratio = a * n.inv_at_zero;
 
@@ -601,7 +592,7 @@ impl PprLaw {
         let aw = a_ratio.clamp(0.0, 1.0);
         let grow_n = !failed_n & (dnp > st.dn_max) & (dnp > n.gate);
         {
-            let (an, kn, t0) = n.line_from_select(-n.phi * gn1 * n.inv_delta, dnp);
+            let (an, kn, t0) = n.line_from(-n.phi * gn1 * n.inv_delta, dnp);
             let q = sel(gn <= 0.5, 1.0 - gn, x * (2.0 - x));
             let d1 = (n.phi * q - 0.5 * (an + t0) * dnp).max(st.d1n);
             s.dissipated = sel(grow_n, s.dissipated + bw * (d1 - st.d1n), s.dissipated);
@@ -617,7 +608,7 @@ impl PprLaw {
         }
         let grow_t = !failed_t & (adt > st.dt_max) & (adt > t.gate);
         {
-            let (at, kt, t0) = t.line_from_select(-t.phi * gt1 * t.inv_delta, adt);
+            let (at, kt, t0) = t.line_from(-t.phi * gt1 * t.inv_delta, adt);
             let q = sel(gt <= 0.5, 1.0 - gt, y * (2.0 - y));
             let d1 = (t.phi * q - 0.5 * (at + t0) * adt).max(st.d1t);
             s.dissipated = sel(grow_t, s.dissipated + aw * (d1 - st.d1t), s.dissipated);
@@ -633,11 +624,7 @@ impl PprLaw {
         }
 
         // Reversible energy at the updated history (as in the general path).
-        let mut e = if dn < 0.0 {
-            (0.5 * self.kc * dn * dn).min(f64::MAX)
-        } else {
-            0.0
-        };
+        let mut e = self.contact_energy(dn);
         if !s.failed_n && !s.failed_t && s.dn_max == 0.0 && s.dt_max == 0.0 {
             // Without history (gate 0: only at Δn ≤ 0, Δt = 0, where this adds nothing).
             if dnp > 0.0 || adt > 0.0 {
@@ -645,8 +632,7 @@ impl PprLaw {
             }
         } else {
             let en = if s.dn_max > 0.0 {
-                let t0 = s.an - s.kn * s.dn_max;
-                t0 * dnp + 0.5 * s.kn * dnp * dnp
+                line_energy(s.an, s.kn, s.dn_max, dnp)
             } else {
                 n.phi * if x >= 1.0 { 1.0 } else { x * (2.0 - x) }
             };
@@ -654,8 +640,7 @@ impl PprLaw {
                 e += bw * en;
             }
             let et = if s.dt_max > 0.0 {
-                let t0 = s.at - s.kt * s.dt_max;
-                t0 * adt + 0.5 * s.kt * adt * adt
+                line_energy(s.at, s.kt, s.dt_max, adt)
             } else {
                 t.phi * if y >= 1.0 { 1.0 } else { y * (2.0 - y) }
             };

@@ -169,6 +169,27 @@ impl Mode {
         }
     }
 
+    /// Mode factor A = Γ̂ g + ⟨φ − φ_other⟩ and its derivatives dA/dΔ, d²A/dΔ², given
+    /// (g, g′, g″) at x = Δ/δ.
+    #[inline(always)]
+    pub(crate) fn factor(&self, g: f64, g1: f64, g2: f64) -> (f64, f64, f64) {
+        (
+            self.gamma_hat * g + self.mac,
+            self.gamma_hat * g1 * self.inv_delta,
+            self.gamma_hat * g2 * self.inv_delta * self.inv_delta,
+        )
+    }
+
+    /// Energy constant Γ of the papers: Γ̂ (α/m)^m (intrinsic; may under/overflow for
+    /// extreme m, the law never uses it), Γ̂ (extrinsic).
+    pub(crate) fn gamma(&self) -> f64 {
+        if self.intrinsic {
+            self.gamma_hat * self.a_over_m.powf(self.expo)
+        } else {
+            self.gamma_hat
+        }
+    }
+
     /// q(x) = 1 − g(x), accurate also for small x; 1 for x ≥ 1.
     pub(crate) fn q(&self, x: f64) -> f64 {
         if x >= 1.0 {
@@ -211,18 +232,6 @@ impl Mode {
         } else {
             (a, secant, 0.0)
         }
-    }
-
-    /// [`Mode::line_from`] with the same results, written as selects (both sides computed).
-    #[inline(always)]
-    pub(crate) fn line_from_select(&self, a: f64, m: f64) -> (f64, f64, f64) {
-        let secant = a / m;
-        let capped = secant > self.cap;
-        (
-            a,
-            crate::law::sel(capped, self.cap, secant),
-            crate::law::sel(capped, a - self.cap * m, 0.0),
-        )
     }
 
     /// Pure-mode dissipation function: energy under the loading envelope from 0 to m minus

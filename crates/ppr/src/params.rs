@@ -126,14 +126,9 @@ impl PprParameters {
         lambda_t: f64,
     ) -> Self {
         Self {
-            phi_n,
-            phi_t,
-            sigma_max,
-            tau_max,
-            alpha,
-            beta,
             lambda_n,
             lambda_t,
+            ..Self::extrinsic(phi_n, phi_t, sigma_max, tau_max, alpha, beta)
         }
     }
 

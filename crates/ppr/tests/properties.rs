@@ -6,20 +6,10 @@
 //! the work done along a path (energy balance).
 mod common;
 
-use common::{fd5, law, log_between, params, tanh_sinh};
-use hydrofrac_ppr::{PprLaw, PprState};
+use common::{breakpoints, fd5, law, params, tanh_sinh, uncut_point};
+use hydrofrac_ppr::PprState;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
-
-/// Point (x, y) in normalised separations inside the doubly-uncut box [0, x̄) × [0, ȳ).
-fn uncut_point(law: &PprLaw, ux: f64, uy: f64, lo: f64) -> (f64, f64) {
-    let xbar = law.conjugate_delta_n() / law.delta_n();
-    let ybar = law.conjugate_delta_t() / law.delta_t();
-    (
-        log_between(ux, lo, 0.97) * xbar,
-        log_between(uy, lo, 0.97) * ybar,
-    )
-}
 
 /// Local length scale (normalised) for finite differences at x: distance to 0, 1, x̄, the
 /// history maximum `hist` (if > x), divided by the shape exponent (derivatives of u^α scale
@@ -324,29 +314,6 @@ proptest! {
             }
         }
     }
-}
-
-/// Breakpoints for quadrature of one mode: 0, the intrinsic scales m/α·δ and λδ, decades
-/// up to δ (tanh-sinh resolves endpoint behaviour; interior scale changes are put on ends).
-fn breakpoints(delta: f64, lambda: f64, expo: f64, shape: f64) -> Vec<f64> {
-    let mut pts = vec![0.0];
-    if lambda > 0.0 {
-        let c = (expo / shape).min(lambda);
-        let mut x = c;
-        pts.push(c * delta);
-        if lambda > c {
-            pts.push(lambda * delta);
-            x = lambda;
-        }
-        while x * 10.0 < 1.0 {
-            x *= 10.0;
-            pts.push(x * delta);
-        }
-    } else {
-        pts.push(0.5 * delta);
-    }
-    pts.push(delta);
-    pts
 }
 
 proptest! {

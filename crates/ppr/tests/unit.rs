@@ -236,27 +236,17 @@ fn initial_stiffness_matches_the_papers_formula() {
 #[test]
 fn intrinsic_tends_to_extrinsic_linearly_in_lambda() {
     let ext = PprLaw::new(PprParameters::extrinsic(100.0, 200.0, 40e6, 30e6, 3.0, 2.5)).unwrap();
-    let te = ext
-        .evaluate(
-            &ext.initial_state(),
-            0.3 * ext.delta_n(),
-            0.2 * ext.delta_t(),
-        )
-        .traction_n;
+    // Tn of a fresh law at one fixed separation (the extrinsic law's 0.3 δn, 0.2 δt).
+    let (dn, dt) = (0.3 * ext.delta_n(), 0.2 * ext.delta_t());
+    let tn = |law: &PprLaw| law.evaluate(&law.initial_state(), dn, dt).traction_n;
+    let te = tn(&ext);
     let mut errs = vec![];
     for lam in [1e-2, 1e-3, 1e-4, 1e-5] {
         let law = PprLaw::new(PprParameters::intrinsic(
             100.0, 200.0, 40e6, 30e6, 3.0, 2.5, lam, lam,
         ))
         .unwrap();
-        let ti = law
-            .evaluate(
-                &law.initial_state(),
-                0.3 * ext.delta_n(),
-                0.2 * ext.delta_t(),
-            )
-            .traction_n;
-        errs.push((ti - te).abs() / te);
+        errs.push((tn(&law) - te).abs() / te);
     }
     for w in errs.windows(2) {
         let ratio = w[0] / w[1];
@@ -285,14 +275,9 @@ fn secant_cap_bounds_the_stiffness_after_insertion() {
     let raw = seed(1.0)
         .with_secant_cap(f64::INFINITY, f64::INFINITY)
         .unwrap();
-    let s = raw
-        .evaluate(&raw.initial_state(), 1e-12 * raw.delta_n(), 0.0)
-        .state;
-    let u = raw.evaluate(&s, 0.5e-12 * raw.delta_n(), 0.0);
-    let secant = raw
-        .evaluate(&raw.initial_state(), 1e-12 * raw.delta_n(), 0.0)
-        .traction_n
-        / (1e-12 * raw.delta_n());
+    let env = raw.evaluate(&raw.initial_state(), 1e-12 * raw.delta_n(), 0.0);
+    let u = raw.evaluate(&env.state, 0.5e-12 * raw.delta_n(), 0.0);
+    let secant = env.traction_n / (1e-12 * raw.delta_n());
     assert!((u.tangent[(0, 0)] - secant).abs() < 1e-9 * secant);
 }
 

@@ -1,4 +1,5 @@
-//! Shared helpers of the PPR tests: parameter strategies, quadrature, finite differences.
+//! Shared helpers of the PPR tests (and of `examples/validation_summary.rs`): parameter
+//! strategies, sample points, quadrature and its breakpoints, finite differences.
 #![allow(dead_code)]
 
 use hydrofrac_ppr::{PprLaw, PprParameters};
@@ -108,4 +109,37 @@ pub fn fd5<F: Fn(f64) -> f64>(f: F, x: f64, h: f64) -> f64 {
 /// Maps a unit fraction u ∈ [0, 1] log-uniformly onto [lo, hi] (lo > 0).
 pub fn log_between(u: f64, lo: f64, hi: f64) -> f64 {
     (lo.ln() + u * (hi.ln() - lo.ln())).exp()
+}
+
+/// Point (x, y) in normalised separations inside the doubly-uncut box [0, x̄) × [0, ȳ).
+pub fn uncut_point(law: &PprLaw, ux: f64, uy: f64, lo: f64) -> (f64, f64) {
+    let xbar = law.conjugate_delta_n() / law.delta_n();
+    let ybar = law.conjugate_delta_t() / law.delta_t();
+    (
+        log_between(ux, lo, 0.97) * xbar,
+        log_between(uy, lo, 0.97) * ybar,
+    )
+}
+
+/// Breakpoints for quadrature of one mode: 0, the intrinsic scales m/α·δ and λδ, decades
+/// up to δ (tanh-sinh resolves endpoint behaviour; interior scale changes are put on ends).
+pub fn breakpoints(delta: f64, lambda: f64, expo: f64, shape: f64) -> Vec<f64> {
+    let mut pts = vec![0.0];
+    if lambda > 0.0 {
+        let c = (expo / shape).min(lambda);
+        let mut x = c;
+        pts.push(c * delta);
+        if lambda > c {
+            pts.push(lambda * delta);
+            x = lambda;
+        }
+        while x * 10.0 < 1.0 {
+            x *= 10.0;
+            pts.push(x * delta);
+        }
+    } else {
+        pts.push(0.5 * delta);
+    }
+    pts.push(delta);
+    pts
 }
