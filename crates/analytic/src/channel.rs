@@ -74,8 +74,14 @@ pub fn slot_flux_linear(
     positive("length", length)?;
     positive("viscosity", viscosity)?;
     finite("delta_p", delta_p)?;
-    let r = length * (w0 + w1) / (2.0 * w0 * w0 * w1 * w1);
+    let r = linear_segment_resistance(length, w0, w1);
     Ok(delta_p / (12.0 * viscosity * r))
+}
+
+/// ∫ dx/w³ over a segment of length `dx` whose aperture varies linearly from `w0` to `w1`:
+/// dx (w0 + w1)/(2 w0² w1²).
+fn linear_segment_resistance(dx: f64, w0: f64, w1: f64) -> f64 {
+    dx * (w0 + w1) / (2.0 * w0 * w0 * w1 * w1)
 }
 
 /// Flux through a slot with a piecewise-linear aperture `apertures` at increasing positions
@@ -107,7 +113,7 @@ pub fn slot_flux(
             positive("apertures", apertures[i + 1])?,
         );
         let dx = positive("positions (increments)", positions[i + 1] - positions[i])?;
-        r += dx * (w0 + w1) / (2.0 * w0 * w0 * w1 * w1);
+        r += linear_segment_resistance(dx, w0, w1);
     }
     Ok(delta_p / (12.0 * viscosity * r))
 }

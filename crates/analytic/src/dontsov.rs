@@ -3,7 +3,7 @@
 //! universal solution. It gives no pressure.
 
 use crate::error::{Result, finite, in_range, non_negative};
-use crate::special::hyp2f1;
+use crate::special::{bisect, hyp2f1};
 use std::f64::consts::PI;
 
 /// Dontsov's closed-form solution for one K (viscosity scaling).
@@ -51,16 +51,7 @@ pub fn dontsov(k: f64) -> Result<Dontsov> {
     let kh = if k == 0.0 {
         0.0
     } else {
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if g(mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        bisect(|kh| g(kh) < 0.0, 0.0, 1.0, 200)
     };
     let (delta, lambda, b, s) = parts(kh);
     Ok(Dontsov {

@@ -104,6 +104,21 @@ pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64> {
     }
 }
 
+/// A point strictly inside the crack: `value` finite with |value| < 1; returns |value|.
+pub(crate) fn inside_unit(field: &'static str, value: f64) -> Result<f64> {
+    let x = finite(field, value)?.abs();
+    if x < 1.0 {
+        Ok(x)
+    } else {
+        Err(AnalyticError::OutOfRange {
+            field,
+            value,
+            min: -1.0,
+            max: 1.0,
+        })
+    }
+}
+
 pub(crate) fn in_range(field: &'static str, value: f64, min: f64, max: f64) -> Result<f64> {
     if value >= min && value <= max {
         Ok(value)

@@ -7,7 +7,7 @@
 //! split equally between the two wings. ℓ is the half-length, w the full opening, p the net
 //! pressure (fluid pressure − σ0). SI units throughout.
 
-use crate::error::{AnalyticError, Result, finite, non_negative, positive};
+use crate::error::{AnalyticError, Result, finite, inside_unit, non_negative, positive};
 use crate::special::{gamma, rgamma};
 use crate::universal::UniversalKgd;
 use std::f64::consts::PI;
@@ -251,17 +251,8 @@ impl MVertexSeries {
     /// # Errors
     /// [`AnalyticError::OutOfRange`] unless |ξ| < 1.
     pub fn pi(&self, xi: f64) -> Result<f64> {
-        finite("xi", xi)?;
-        let x = xi.abs();
-        if x >= 1.0 {
-            return Err(AnalyticError::OutOfRange {
-                field: "xi",
-                value: xi,
-                min: -1.0,
-                max: 1.0,
-            });
-        }
-        let mut p = MV_B * (2.0 - PI * x);
+        let x = inside_unit("xi", xi)?;
+        let mut p = MV_B * crate::universal::inlet_pressure(x);
         for (k, c) in self.power.iter().enumerate() {
             p += c * crate::universal::power_pressure(2.0 / 3.0 + k as f64, x);
         }

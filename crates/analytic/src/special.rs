@@ -154,6 +154,31 @@ pub fn tanh_sinh<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, rel_tol: f64) -
     (est, diff)
 }
 
+/// Bisection of the bracket (lo, hi) for the point where `below` turns from true (at `lo`) to false
+/// (at `hi`): at most `iterations` halvings, keeping `lo` where `below(mid)` holds, and
+/// returning the final midpoint. It stops as soon as the midpoint is no longer strictly
+/// inside the bracket (adjacent floats): further halvings would return that same midpoint,
+/// so the result is the one the full `iterations` would give.
+pub(crate) fn bisect<F: Fn(f64) -> bool>(
+    below: F,
+    mut lo: f64,
+    mut hi: f64,
+    iterations: usize,
+) -> f64 {
+    for _ in 0..iterations {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            return mid;
+        }
+        if below(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Gauss–Legendre nodes and weights on [−1, 1] (Newton iteration on Pₙ, n ≥ 1).
 pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut x = vec![0.0; n];

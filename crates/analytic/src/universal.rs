@@ -32,8 +32,8 @@
 //! points are *not* imposed; they are diagnostics ([`UniversalKgd::energy_balance`],
 //! [`UniversalKgd::lubrication_residual`]).
 
-use crate::error::{AnalyticError, Result, finite, in_range, non_negative};
-use crate::special::{beta, gauss_legendre, hyp2f1_zy, tanh_sinh};
+use crate::error::{AnalyticError, Result, finite, in_range, inside_unit, non_negative};
+use crate::special::{beta, bisect, gauss_legendre, hyp2f1_zy, tanh_sinh};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::{LN_2, PI, SQRT_2};
 use std::sync::OnceLock;
@@ -86,16 +86,7 @@ impl Default for UniversalOptions {
 /// Garagash & Detournay (2005) (kgd.md §3, h = 0.13867).
 pub fn tip_eigen_exponent() -> f64 {
     let f = |a: f64| a * (a - 1.0) / (PI * a).tan() + 4.0 / (9.0 * 3f64.sqrt());
-    let (mut lo, mut hi) = (0.05, 0.45);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) < 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
+    bisect(|a| f(a) < 0.0, 0.05, 0.45, 200)
 }
 
 /// Net pressure Π(ξ) = (a/2π) B(½, a) ₂F₁(½ − a, 1; ½; ξ²) of the opening (1 − ξ²)^a,
@@ -142,6 +133,59 @@ fn garagash_log(xi: f64, s: f64) -> f64 {
 fn garagash_value(theta: f64) -> f64 {
     let (s, xi) = theta.sin_cos();
     2.0 * PI - 4.0 * xi * (0.5 * PI - theta) - GARAGASH_C * s - 1.5 * garagash_log(xi, s)
+}
+
+/// Pressure of the Garagash term at ξ = cos θ, s = sin θ.
+fn garagash_pressure(xi: f64, s: f64, theta: f64) -> f64 {
+    1.0 / 24.0 + (4.0 * s).ln() - 0.75 * xi * theta / s
+}
+
+/// Opening 4s − 4ξ² artanh s of the inlet term at ξ ≥ 0, s = √(1 − ξ²).
+fn inlet_value(xi: f64, s: f64) -> f64 {
+    4.0 * s - 4.0 * xi2_artanh(xi, s)
+}
+
+/// Pressure 2 − πξ of the inlet term at ξ ≥ 0.
+pub(crate) fn inlet_pressure(xi: f64) -> f64 {
+    2.0 - PI * xi
+}
+
+/// (U_{2k}(ξ), U′_{2k}(ξ)) for k = 0, 1, 2, … (sin((2k+1)θ) = sin θ U_{2k}(cos θ)), by the
+/// Chebyshev recurrence U_{n+1} = 2ξU_n − U_{n−1} (and its derivative) advanced two steps
+/// per item.
+struct EvenChebyshevU {
+    xi: f64,
+    /// U_{2k}, U_{2k+1}.
+    u: (f64, f64),
+    /// U′_{2k}, U′_{2k+1}.
+    d: (f64, f64),
+}
+
+impl EvenChebyshevU {
+    fn new(xi: f64) -> Self {
+        Self {
+            xi,
+            u: (1.0, 2.0 * xi),
+            d: (0.0, 2.0),
+        }
+    }
+}
+
+impl Iterator for EvenChebyshevU {
+    type Item = (f64, f64);
+
+    #[inline]
+    fn next(&mut self) -> Option<(f64, f64)> {
+        let xi = self.xi;
+        let ((u0, u1), (d0, d1)) = (self.u, self.d);
+        let u2 = 2.0 * xi * u1 - u0;
+        let d2 = 2.0 * u1 + 2.0 * xi * d1 - d0;
+        let u3 = 2.0 * xi * u2 - u1;
+        let d3 = 2.0 * u2 + 2.0 * xi * d2 - d1;
+        self.u = (u2, u3);
+        self.d = (d2, d3);
+        Some((u0, d0))
+    }
 }
 
 /// The fixed set of basis functions and their data at the collocation points.
@@ -240,8 +284,8 @@ impl Basis {
         let z = xi * xi;
         let y = s * s;
         // Inlet term.
-        row.val[0] = 4.0 * s - 4.0 * xi2_artanh(xi, s);
-        row.pi[0] = 2.0 - PI * xi;
+        row.val[0] = inlet_value(xi, s);
+        row.pi[0] = inlet_pressure(xi);
         row.dpi[0] = -PI;
         // Power terms.
         for (j, (&a, &kp)) in self.powers.iter().zip(&self.kp).enumerate() {
@@ -252,27 +296,15 @@ impl Basis {
         // Garagash term.
         let cg = self.col_g();
         row.val[cg] = garagash_value(theta);
-        row.pi[cg] = 1.0 / 24.0 + (4.0 * s).ln() - 0.75 * xi * theta / s;
+        row.pi[cg] = garagash_pressure(xi, s, theta);
         row.dpi[cg] = (-xi - 0.75 * (theta / s - xi)) / y;
         // Sine modes through Chebyshev U: sin nθ = s U_{n−1}(ξ).
         let cs = self.col_sine();
-        let (mut u0, mut u1) = (1.0, 2.0 * xi); // U_0, U_1
-        let (mut d0, mut d1) = (0.0, 2.0); // U_0', U_1'
-        for k in 0..self.modes {
+        for (k, (u, d)) in EvenChebyshevU::new(xi).take(self.modes).enumerate() {
             let n = (2 * k + 1) as f64;
-            // u0 = U_{2k}, d0 = U'_{2k}
-            row.val[cs + k] = s * u0;
-            row.pi[cs + k] = 0.25 * n * u0;
-            row.dpi[cs + k] = 0.25 * n * d0;
-            // advance two steps: U_{2k+2}
-            let u2 = 2.0 * xi * u1 - u0;
-            let d2 = 2.0 * u1 + 2.0 * xi * d1 - d0;
-            let u3 = 2.0 * xi * u2 - u1;
-            let d3 = 2.0 * u2 + 2.0 * xi * d2 - d1;
-            u0 = u2;
-            u1 = u3;
-            d0 = d2;
-            d1 = d3;
+            row.val[cs + k] = s * u;
+            row.pi[cs + k] = 0.25 * n * u;
+            row.dpi[cs + k] = 0.25 * n * d;
         }
     }
 
@@ -411,19 +443,11 @@ fn richardson_triple(n: [f64; 3], v: [f64; 3]) -> Option<(f64, f64)> {
         let (a, b, c) = (n[0].powf(-p), n[1].powf(-p), n[2].powf(-p));
         (a - b) / (b - c)
     };
-    let (mut lo, mut hi) = (0.1, 10.0);
+    let (lo, hi) = (0.1, 10.0);
     if !(r(lo) < ratio && ratio < r(hi)) {
         return None;
     }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if r(mid) < ratio {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let p = 0.5 * (lo + hi);
+    let p = bisect(|p| r(p) < ratio, lo, hi, 100);
     let (b, c) = (n[1].powf(-p), n[2].powf(-p));
     Some((p, v[2] + d2 * c / (b - c)))
 }
@@ -992,8 +1016,8 @@ impl UniversalKgd {
         let c = &self.coef;
         let z = xi * xi;
         let y = s * s;
-        let mut om = c[0] * (4.0 * s - 4.0 * xi2_artanh(xi, s));
-        let mut pi = c[0] * (2.0 - PI * xi);
+        let mut om = c[0] * inlet_value(xi, s);
+        let mut pi = c[0] * inlet_pressure(xi);
         let mut dpi = -c[0] * PI;
         for (j, (&a, &kp)) in self.basis_powers.iter().zip(&self.basis_kp).enumerate() {
             let cj = c[1 + j];
@@ -1004,25 +1028,15 @@ impl UniversalKgd {
         let cg = 1 + self.basis_powers.len();
         let g = c[cg];
         om += g * garagash_value(theta);
-        pi += g * (1.0 / 24.0 + (4.0 * s).ln() - 0.75 * xi * theta / s);
+        pi += g * garagash_pressure(xi, s, theta);
         dpi += g * (-xi - 0.75 * (theta / s - xi)) / y;
         let cs = cg + 1;
-        let (mut u0, mut u1) = (1.0, 2.0 * xi);
-        let (mut d0, mut d1) = (0.0, 2.0);
         let (mut su, mut sp, mut sd) = (0.0, 0.0, 0.0);
-        for (k, &a) in c[cs..].iter().enumerate() {
+        for (k, (&a, (u, d))) in c[cs..].iter().zip(EvenChebyshevU::new(xi)).enumerate() {
             let n = (2 * k + 1) as f64;
-            su += a * u0;
-            sp += a * n * u0;
-            sd += a * n * d0;
-            let u2 = 2.0 * xi * u1 - u0;
-            let d2 = 2.0 * u1 + 2.0 * xi * d1 - d0;
-            let u3 = 2.0 * xi * u2 - u1;
-            let d3 = 2.0 * u2 + 2.0 * xi * d2 - d1;
-            u0 = u2;
-            u1 = u3;
-            d0 = d2;
-            d1 = d3;
+            su += a * u;
+            sp += a * n * u;
+            sd += a * n * d;
         }
         om += s * su;
         pi += 0.25 * sp;
@@ -1035,16 +1049,7 @@ impl UniversalKgd {
     /// # Errors
     /// [`AnalyticError::OutOfRange`] unless |ξ| < 1 (the pressure is singular at the tip).
     pub fn point(&self, xi: f64) -> Result<UniversalPoint> {
-        finite("xi", xi)?;
-        if xi.abs() >= 1.0 {
-            return Err(AnalyticError::OutOfRange {
-                field: "xi",
-                value: xi,
-                min: -1.0,
-                max: 1.0,
-            });
-        }
-        let (om, pi, dpi) = self.eval_theta(xi.abs().acos());
+        let (om, pi, dpi) = self.eval_theta(inside_unit("xi", xi)?.acos());
         Ok(UniversalPoint {
             omega: self.gamma * om,
             pi,
@@ -1168,20 +1173,11 @@ impl BasisTerm {
     /// [`AnalyticError::OutOfRange`] unless |ξ| < 1; for `Power(a)`, a ≤ 0 or a − 1 ∈ ℤ; for
     /// `Mode(n)`, n even or 0.
     pub fn eval(&self, xi: f64) -> Result<(f64, f64)> {
-        finite("xi", xi)?;
-        let x = xi.abs();
-        if x >= 1.0 {
-            return Err(AnalyticError::OutOfRange {
-                field: "xi",
-                value: xi,
-                min: -1.0,
-                max: 1.0,
-            });
-        }
+        let x = inside_unit("xi", xi)?;
         let theta = x.acos();
         let (s, _) = theta.sin_cos();
         Ok(match *self {
-            BasisTerm::Inlet => (4.0 * s - 4.0 * xi2_artanh(x, s), 2.0 - PI * x),
+            BasisTerm::Inlet => (inlet_value(x, s), inlet_pressure(x)),
             BasisTerm::Power(a) => {
                 if a.is_nan() || a <= 0.0 || ((a - 1.0) - (a - 1.0).round()).abs() < 1e-9 {
                     return Err(AnalyticError::OutOfRange {
@@ -1193,10 +1189,7 @@ impl BasisTerm {
                 }
                 ((s * s).powf(a), power_pressure(a, x))
             }
-            BasisTerm::Garagash => (
-                garagash_value(theta),
-                1.0 / 24.0 + (4.0 * s).ln() - 0.75 * x * theta / s,
-            ),
+            BasisTerm::Garagash => (garagash_value(theta), garagash_pressure(x, s, theta)),
             BasisTerm::Mode(n) => {
                 if n % 2 == 0 {
                     return Err(AnalyticError::SizeOutOfRange {
