@@ -1,9 +1,17 @@
 //! Prints mesh-quality and timing figures of the generators for docs/validation/topo.md.
 //! Run: `cargo run -p hydrofrac-topo --release --example topo_quality`.
+use hydrofrac_topo::Mesh;
 use hydrofrac_topo::generate::{
     GradedRectangle, RandomRectangle, StructuredRectangle, min_angle_deg,
 };
 use std::time::Instant;
+
+/// Total element area (m²), summed in element order.
+fn total_area(m: &Mesh) -> f64 {
+    (0..m.num_elements() as u32)
+        .map(|e| m.element_area(e))
+        .sum()
+}
 
 fn main() {
     println!("| generator | h (m) | elements | min angle (deg) | area error | build (ms) |");
@@ -21,9 +29,7 @@ fn main() {
         .build()
         .unwrap();
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        let a: f64 = (0..m.num_elements() as u32)
-            .map(|e| m.element_area(e))
-            .sum();
+        let a = total_area(&m);
         println!(
             "| RandomRectangle jitter 0.3 | {h} | {} | {:.1} | {:.1e} | {ms:.1} |",
             m.num_elements(),
@@ -44,9 +50,7 @@ fn main() {
         .build()
         .unwrap();
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        let a: f64 = (0..m.num_elements() as u32)
-            .map(|e| m.element_area(e))
-            .sum();
+        let a = total_area(&m);
         println!(
             "| StructuredRectangle 40×20, grading 1.2 | {h} | {} | {:.1} | {:.1e} | {ms:.1} |",
             m.num_elements(),
@@ -94,9 +98,7 @@ fn main() {
                 m = Some(built);
             }
             let m = m.unwrap();
-            let a: f64 = (0..m.num_elements() as u32)
-                .map(|e| m.element_area(e))
-                .sum();
+            let a = total_area(&m);
             println!(
                 "| {generator} 1×1, fine 0.24×0.012, grading {grading} | {h} | {} | {:.2} | {:.1e} | {best:.1} |",
                 m.num_elements(),

@@ -90,7 +90,8 @@ impl Mesh {
             let (start_facet, start_v) = if closed { (f, r[0]) } else { (cur, v) };
             // Walk forwards, left side of travel = side 0.
             let mut facets = Vec::new();
-            let mut flipped = Vec::new();
+            // Per facet: the left side of travel (side 0) is its minus side.
+            let mut face0_is_minus = Vec::new();
             let mut side: [Vec<NodeId>; 2] = [Vec::new(), Vec::new()];
             let (mut g, mut v) = (start_facet, start_v);
             loop {
@@ -111,7 +112,7 @@ impl Mesh {
                 side[0].push(l[1]);
                 side[1].push(rr[1]);
                 facets.push(g);
-                flipped.push(!forward);
+                face0_is_minus.push(forward);
                 done.insert(g);
                 v = other_end(g, v);
                 match other_facet(v, g) {
@@ -122,8 +123,7 @@ impl Mesh {
             let end_v = v;
             // faces[0] must be the minus side of facets[0].
             let [mut f0, mut f1] = side;
-            let mut face0_is_minus: Vec<bool> = flipped.iter().map(|&x| !x).collect();
-            if flipped[0] {
+            if !face0_is_minus[0] {
                 std::mem::swap(&mut f0, &mut f1);
                 face0_is_minus.iter_mut().for_each(|x| *x = !*x);
             }

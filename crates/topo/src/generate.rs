@@ -12,7 +12,7 @@
 //! [`StructuredRectangle`] where the path is known (the KGD line `y = 0`).
 
 use crate::error::TopoError;
-use crate::mesh::{FacetKind, Mesh, NodeId};
+use crate::mesh::{FacetId, FacetKind, Mesh, NodeId};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -49,15 +49,58 @@ pub struct StructuredRectangle {
     pub grading: f64,
 }
 
-fn positive(name: &'static str, v: f64) -> Result<(), TopoError> {
-    if !(v.is_finite() && v > 0.0) {
+/// `InvalidParameter` naming `name` and `bound` unless `v` is finite and satisfies `ok`.
+fn require(
+    name: &'static str,
+    v: f64,
+    ok: impl Fn(f64) -> bool,
+    bound: &'static str,
+) -> Result<(), TopoError> {
+    if !(v.is_finite() && ok(v)) {
         return Err(TopoError::InvalidParameter {
             name,
             value: v,
-            bound: "finite and > 0",
+            bound,
         });
     }
     Ok(())
+}
+
+fn positive(name: &'static str, v: f64) -> Result<(), TopoError> {
+    require(name, v, |v| v > 0.0, "finite and > 0")
+}
+
+fn non_negative(name: &'static str, v: f64) -> Result<(), TopoError> {
+    require(name, v, |v| v >= 0.0, "finite and >= 0")
+}
+
+/// The `grading` field of the rectangle generators: finite and >= 1.
+fn grading(v: f64) -> Result<(), TopoError> {
+    require("grading", v, |v| v >= 1.0, "finite and >= 1")
+}
+
+/// The error for a generator asked for `count` elements (more than [`MAX_GENERATED_ELEMENTS`]).
+fn too_many_elements(count: usize) -> TopoError {
+    TopoError::TooLarge {
+        what: "elements",
+        count,
+        max: MAX_GENERATED_ELEMENTS,
+    }
+}
+
+/// The facets among `facets` whose two nodes (minus side) both satisfy `at`, in the given order.
+fn facets_where(
+    mesh: &Mesh,
+    facets: impl IntoIterator<Item = FacetId>,
+    at: impl Fn([f64; 2]) -> bool,
+) -> Vec<FacetId> {
+    facets
+        .into_iter()
+        .filter(|&f| {
+            let [a, b] = mesh.facet_nodes(f);
+            at(mesh.coords[a as usize]) && at(mesh.coords[b as usize])
+        })
+        .collect()
 }
 
 /// Positions `0 = x_0 < … < x_n = half` of one half axis.
@@ -120,45 +163,21 @@ impl StructuredRectangle {
         positive("width", self.width)?;
         positive("height", self.height)?;
         positive("h_fine", self.h_fine)?;
-        if !(self.grading.is_finite() && self.grading >= 1.0) {
-            return Err(TopoError::InvalidParameter {
-                name: "grading",
-                value: self.grading,
-                bound: "finite and >= 1",
-            });
-        }
-        for (name, v) in [
-            ("fine_half_length", self.fine_half_length),
-            ("fine_half_height", self.fine_half_height),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(TopoError::InvalidParameter {
-                    name,
-                    value: v,
-                    bound: "finite and >= 0",
-                });
-            }
-        }
+        grading(self.grading)?;
+        non_negative("fine_half_length", self.fine_half_length)?;
+        non_negative("fine_half_height", self.fine_half_height)?;
         let (hx, hy) = (0.5 * self.width, 0.5 * self.height);
         let est = 4.0
             * estimate_cells(hx, self.fine_half_length, self.h_fine, self.grading)
             * estimate_cells(hy, self.fine_half_height, self.h_fine, self.grading);
         if est.is_nan() || est > MAX_GENERATED_ELEMENTS as f64 * 4.0 {
-            return Err(TopoError::TooLarge {
-                what: "elements",
-                count: est.min(usize::MAX as f64) as usize,
-                max: MAX_GENERATED_ELEMENTS,
-            });
+            return Err(too_many_elements(est.min(usize::MAX as f64) as usize));
         }
         let xs = full_axis(hx, self.fine_half_length, self.h_fine, self.grading);
         let ys = full_axis(hy, self.fine_half_height, self.h_fine, self.grading);
         let ne = 2 * (xs.len() - 1) * (ys.len() - 1);
         if ne > MAX_GENERATED_ELEMENTS {
-            return Err(TopoError::TooLarge {
-                what: "elements",
-                count: ne,
-                max: MAX_GENERATED_ELEMENTS,
-            });
+            return Err(too_many_elements(ne));
         }
         grid_mesh(&xs, &ys)
     }
@@ -192,12 +211,7 @@ pub(crate) fn grid_mesh(xs: &[f64], ys: &[f64]) -> Result<Mesh, TopoError> {
     let mut mesh = Mesh::from_triangles(coords, tris)?;
     let (x0, x1, y0, y1) = (xs[0], xs[nx], ys[0], ys[ny]);
     add_box_sets(&mut mesh, x0, x1, y0, y1)?;
-    let line: Vec<u32> = (0..mesh.num_facets() as u32)
-        .filter(|&f| {
-            let [a, b] = mesh.facet_nodes(f);
-            mesh.coords[a as usize][1] == 0.0 && mesh.coords[b as usize][1] == 0.0
-        })
-        .collect();
+    let line = facets_where(&mesh, 0..mesh.num_facets() as u32, |p| p[1] == 0.0);
     mesh.add_facet_set("crack_line", line)?;
     Ok(mesh)
 }
@@ -214,14 +228,7 @@ fn add_box_sets(mesh: &mut Mesh, x0: f64, x1: f64, y0: f64, y1: f64) -> Result<(
         let nodes: Vec<NodeId> = (0..mesh.num_nodes() as u32)
             .filter(|&n| mesh.coords[n as usize][axis] == val)
             .collect();
-        let facets: Vec<u32> = mesh
-            .boundary_facets()
-            .into_iter()
-            .filter(|&f| {
-                let [a, b] = mesh.facet_nodes(f);
-                mesh.coords[a as usize][axis] == val && mesh.coords[b as usize][axis] == val
-            })
-            .collect();
+        let facets = facets_where(mesh, mesh.boundary_facets(), |p| p[axis] == val);
         mesh.add_node_set(name, nodes)?;
         mesh.add_facet_set(name, facets)?;
     }
@@ -268,11 +275,7 @@ impl RandomRectangle {
         let (hx, hy, h) = (0.5 * self.width, 0.5 * self.height, self.h);
         let est = 2.5 * self.width * self.height / (h * h);
         if est.is_nan() || est > MAX_GENERATED_ELEMENTS as f64 {
-            return Err(TopoError::TooLarge {
-                what: "elements",
-                count: est.min(usize::MAX as f64) as usize,
-                max: MAX_GENERATED_ELEMENTS,
-            });
+            return Err(too_many_elements(est.min(usize::MAX as f64) as usize));
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         let mut pts: Vec<[f64; 2]> = Vec::new();
@@ -361,14 +364,9 @@ impl RandomRectangle {
         let mut mesh = Mesh::from_triangles(coords, tris)?;
         add_box_sets(&mut mesh, -hx, hx, -hy, hy)?;
         if self.crack_line {
-            let line: Vec<u32> = (0..mesh.num_facets() as u32)
-                .filter(|&f| {
-                    let [a, b] = mesh.facet_nodes(f);
-                    mesh.facet_kind(f) == FacetKind::Interior
-                        && mesh.coords[a as usize][1] == 0.0
-                        && mesh.coords[b as usize][1] == 0.0
-                })
-                .collect();
+            let interior = (0..mesh.num_facets() as u32)
+                .filter(|&f| mesh.facet_kind(f) == FacetKind::Interior);
+            let line = facets_where(&mesh, interior, |p| p[1] == 0.0);
             mesh.add_facet_set("crack_line", line)?;
         }
         Ok(mesh)
@@ -379,7 +377,7 @@ impl RandomRectangle {
 pub fn min_angle_deg(mesh: &Mesh) -> f64 {
     let mut m = 180.0f64;
     for t in mesh.elements() {
-        let p: Vec<[f64; 2]> = t.iter().map(|&n| mesh.coordinates()[n as usize]).collect();
+        let p = t.map(|n| mesh.coordinates()[n as usize]);
         for k in 0..3 {
             let (a, b, c) = (p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
             let u = [b[0] - a[0], b[1] - a[1]];

@@ -141,6 +141,31 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
 }
 
+/// Adds the set `name` (sorted, deduplicated) to `sets`: `SetExists` if the name is taken,
+/// `out_of_range(id)` for the first id `>= len`.
+fn add_set(
+    sets: &mut BTreeMap<String, Vec<u32>>,
+    kind: &'static str,
+    name: &str,
+    mut ids: Vec<u32>,
+    len: usize,
+    out_of_range: impl Fn(u32) -> TopoError,
+) -> Result<(), TopoError> {
+    if sets.contains_key(name) {
+        return Err(TopoError::SetExists {
+            kind,
+            name: name.to_string(),
+        });
+    }
+    if let Some(&id) = ids.iter().find(|&&id| id as usize >= len) {
+        return Err(out_of_range(id));
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    sets.insert(name.to_string(), ids);
+    Ok(())
+}
+
 #[inline]
 fn local_of(t: &[NodeId; 3], v: NodeId) -> Option<usize> {
     t.iter().position(|&x| x == v)
@@ -414,8 +439,7 @@ impl Mesh {
                     if self.facet_code[f] != CODE_INTERIOR {
                         continue;
                     }
-                    let fe = self.facet_elems[f];
-                    let o = if fe[0] == e { fe[1] } else { fe[0] };
+                    let o = self.other_element(f, e);
                     if let Some(j) = fan.iter().position(|&x| x == o)
                         && !seen[j]
                     {
@@ -476,10 +500,14 @@ impl Mesh {
     /// The bulk element across local facet `k` of element `e` (`None` on the boundary). Also
     /// returns the neighbour across a fractured facet; check [`Mesh::facet_kind`]. `O(1)`.
     pub fn element_across(&self, e: ElementId, k: usize) -> Option<ElementId> {
-        let f = self.elem_facets[e as usize][k] as usize;
-        let fe = self.facet_elems[f];
-        let o = if fe[0] == e { fe[1] } else { fe[0] };
+        let o = self.other_element(self.elem_facets[e as usize][k] as usize, e);
         (o != NONE).then_some(o)
+    }
+    /// The element of facet `f` that is not `e` (`NONE` across a boundary facet).
+    #[inline]
+    fn other_element(&self, f: usize, e: ElementId) -> ElementId {
+        let fe = self.facet_elems[f];
+        if fe[0] == e { fe[1] } else { fe[0] }
     }
     /// `[minus, plus]`: minus traverses the facet in [`Mesh::facet_nodes`] order (CCW); plus is
     /// the element on the other side (`None` on the boundary).
@@ -617,66 +645,47 @@ impl Mesh {
     }
     /// Adds a named node set (sorted, deduplicated). Current nodes are accepted; if a node has
     /// copies, only the given ids are included (future copies of members join automatically).
-    pub fn add_node_set(&mut self, name: &str, mut nodes: Vec<NodeId>) -> Result<(), TopoError> {
-        if self.node_sets.contains_key(name) {
-            return Err(TopoError::SetExists {
-                kind: "node",
-                name: name.to_string(),
-            });
-        }
-        for &n in &nodes {
-            if n as usize >= self.num_nodes() {
-                return Err(TopoError::NodeOutOfRange {
-                    node: n,
-                    num_nodes: self.num_nodes(),
-                });
-            }
-        }
-        nodes.sort_unstable();
-        nodes.dedup();
-        self.node_sets.insert(name.to_string(), nodes);
-        Ok(())
+    pub fn add_node_set(&mut self, name: &str, nodes: Vec<NodeId>) -> Result<(), TopoError> {
+        let num_nodes = self.num_nodes();
+        add_set(
+            &mut self.node_sets,
+            "node",
+            name,
+            nodes,
+            num_nodes,
+            |node| TopoError::NodeOutOfRange { node, num_nodes },
+        )
     }
     /// Adds a named facet set (sorted, deduplicated).
-    pub fn add_facet_set(&mut self, name: &str, mut facets: Vec<FacetId>) -> Result<(), TopoError> {
-        if self.facet_sets.contains_key(name) {
-            return Err(TopoError::SetExists {
-                kind: "facet",
-                name: name.to_string(),
-            });
-        }
-        for &f in &facets {
-            self.check_facet(f)?;
-        }
-        facets.sort_unstable();
-        facets.dedup();
-        self.facet_sets.insert(name.to_string(), facets);
-        Ok(())
+    pub fn add_facet_set(&mut self, name: &str, facets: Vec<FacetId>) -> Result<(), TopoError> {
+        let num_facets = self.num_facets();
+        add_set(
+            &mut self.facet_sets,
+            "facet",
+            name,
+            facets,
+            num_facets,
+            |facet| TopoError::FacetOutOfRange { facet, num_facets },
+        )
     }
     /// Adds a named element set (sorted, deduplicated).
     pub fn add_element_set(
         &mut self,
         name: &str,
-        mut elements: Vec<ElementId>,
+        elements: Vec<ElementId>,
     ) -> Result<(), TopoError> {
-        if self.element_sets.contains_key(name) {
-            return Err(TopoError::SetExists {
-                kind: "element",
-                name: name.to_string(),
-            });
-        }
-        for &e in &elements {
-            if e as usize >= self.num_elements() {
-                return Err(TopoError::ElementOutOfRange {
-                    element: e,
-                    num_elements: self.num_elements(),
-                });
-            }
-        }
-        elements.sort_unstable();
-        elements.dedup();
-        self.element_sets.insert(name.to_string(), elements);
-        Ok(())
+        let num_elements = self.num_elements();
+        add_set(
+            &mut self.element_sets,
+            "element",
+            name,
+            elements,
+            num_elements,
+            |element| TopoError::ElementOutOfRange {
+                element,
+                num_elements,
+            },
+        )
     }
 
     /// Reserves room for `nodes` more duplicated nodes and `cohesives` more cohesive elements,
@@ -852,8 +861,7 @@ impl Mesh {
                 if self.facet_code[next as usize] != CODE_INTERIOR {
                     break;
                 }
-                let fe = self.facet_elems[next as usize];
-                let o = if fe[0] == e { fe[1] } else { fe[0] };
+                let o = self.other_element(next as usize, e);
                 if o == e1 {
                     reached = true;
                     break;

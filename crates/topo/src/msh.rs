@@ -15,7 +15,7 @@
 //! and section.
 
 use crate::error::TopoError;
-use crate::mesh::{FacetKind, Mesh};
+use crate::mesh::Mesh;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 struct Tokens<'a> {
@@ -25,17 +25,26 @@ struct Tokens<'a> {
 }
 
 impl<'a> Tokens<'a> {
+    /// An error at `line` in the current section.
+    fn err_at(&self, line: usize, msg: impl Into<String>) -> TopoError {
+        TopoError::Msh {
+            line,
+            section: self.section.clone(),
+            message: msg.into(),
+        }
+    }
+    /// An error at the current token (the last one past the end of the file).
     fn err(&self, msg: impl Into<String>) -> TopoError {
         let line = self
             .toks
             .get(self.pos.min(self.toks.len().saturating_sub(1)))
             .map(|t| t.1)
             .unwrap_or(0);
-        TopoError::Msh {
-            line,
-            section: self.section.clone(),
-            message: msg.into(),
-        }
+        self.err_at(line, msg)
+    }
+    /// Line of the next token (0 at the end of the file).
+    fn line(&self) -> usize {
+        self.toks.get(self.pos).map(|t| t.1).unwrap_or(0)
     }
     fn next(&mut self, what: &str) -> Result<(&'a str, usize), TopoError> {
         match self.toks.get(self.pos) {
@@ -48,45 +57,42 @@ impl<'a> Tokens<'a> {
     }
     fn int(&mut self, what: &str) -> Result<i64, TopoError> {
         let (t, line) = self.next(what)?;
-        t.parse::<i64>().map_err(|_| TopoError::Msh {
-            line,
-            section: self.section.clone(),
-            message: format!("expected integer {what}, found {t:?}"),
-        })
+        t.parse::<i64>()
+            .map_err(|_| self.err_at(line, format!("expected integer {what}, found {t:?}")))
     }
     fn count(&mut self, what: &str) -> Result<usize, TopoError> {
         let (t, line) = self.next(what)?;
         match t.parse::<usize>() {
             // Any count must fit in the remaining tokens; guards huge allocations.
             Ok(v) if v <= self.toks.len() => Ok(v),
-            _ => Err(TopoError::Msh {
+            _ => Err(self.err_at(
                 line,
-                section: self.section.clone(),
-                message: format!("expected a plausible count for {what}, found {t:?}"),
-            }),
+                format!("expected a plausible count for {what}, found {t:?}"),
+            )),
         }
     }
     fn float(&mut self, what: &str) -> Result<f64, TopoError> {
         let (t, line) = self.next(what)?;
         match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(TopoError::Msh {
-                line,
-                section: self.section.clone(),
-                message: format!("expected finite real {what}, found {t:?}"),
-            }),
+            _ => Err(self.err_at(line, format!("expected finite real {what}, found {t:?}"))),
         }
     }
     fn expect(&mut self, word: &str) -> Result<(), TopoError> {
         let (t, line) = self.next(word)?;
         if t != word {
-            return Err(TopoError::Msh {
-                line,
-                section: self.section.clone(),
-                message: format!("expected {word}, found {t:?}"),
-            });
+            return Err(self.err_at(line, format!("expected {word}, found {t:?}")));
         }
         Ok(())
+    }
+    /// A count (`count_what`) followed by that many integers (`what`).
+    fn ints(&mut self, count_what: &str, what: &str) -> Result<Vec<i64>, TopoError> {
+        let n = self.count(count_what)?;
+        let mut v = Vec::with_capacity(n);
+        for _ in 0..n {
+            v.push(self.int(what)?);
+        }
+        Ok(v)
     }
 }
 
@@ -133,7 +139,6 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
     while i < lines.len() {
         let l = lines[i].trim();
         if l == "$PhysicalNames" {
-            let start = i;
             i += 1;
             let mk = |line: usize, m: String| TopoError::Msh {
                 line,
@@ -170,7 +175,6 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
             if lines.get(i).map(|s| s.trim()) != Some("$EndPhysicalNames") {
                 return Err(mk(i + 1, "expected $EndPhysicalNames".into()));
             }
-            let _ = start;
             i += 1;
             continue;
         }
@@ -200,22 +204,14 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
     while tk.pos < tk.toks.len() {
         let (t, line) = tk.next("a section")?;
         if !t.starts_with('$') {
-            return Err(TopoError::Msh {
-                line,
-                section: tk.section.clone(),
-                message: format!("expected a $Section header, found {t:?}"),
-            });
+            return Err(tk.err_at(line, format!("expected a $Section header, found {t:?}")));
         }
         tk.section = t.to_string();
         match t {
             "$MeshFormat" => {
                 let (v, vl) = tk.next("version")?;
                 if !v.starts_with("4.1") {
-                    return Err(TopoError::Msh {
-                        line: vl,
-                        section: tk.section.clone(),
-                        message: format!("unsupported MSH version {v} (need 4.1)"),
-                    });
+                    return Err(tk.err_at(vl, format!("unsupported MSH version {v} (need 4.1)")));
                 }
                 let ft = tk.int("file-type")?;
                 if ft != 0 {
@@ -230,32 +226,22 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
                 let nc = tk.count("numCurves")?;
                 let ns = tk.count("numSurfaces")?;
                 let nv = tk.count("numVolumes")?;
-                for _ in 0..np {
-                    let tag = tk.int("pointTag")?;
-                    for _ in 0..3 {
-                        tk.float("point coordinate")?;
-                    }
-                    let nphys = tk.count("numPhysicalTags")?;
-                    let mut ph = Vec::with_capacity(nphys);
-                    for _ in 0..nphys {
-                        ph.push(tk.int("physicalTag")?);
-                    }
-                    ent_phys.insert((0, tag), ph);
-                }
-                for (dim, n) in [(1, nc), (2, ns), (3, nv)] {
+                for (dim, n) in [(0, np), (1, nc), (2, ns), (3, nv)] {
+                    // A point has its coordinates; a curve, surface or volume its bounding box,
+                    // then (after its physical tags) its bounding entities.
+                    let (tag_what, nx, x_what) = if dim == 0 {
+                        ("pointTag", 3, "point coordinate")
+                    } else {
+                        ("entity tag", 6, "bounding box")
+                    };
                     for _ in 0..n {
-                        let tag = tk.int("entity tag")?;
-                        for _ in 0..6 {
-                            tk.float("bounding box")?;
+                        let tag = tk.int(tag_what)?;
+                        for _ in 0..nx {
+                            tk.float(x_what)?;
                         }
-                        let nphys = tk.count("numPhysicalTags")?;
-                        let mut ph = Vec::with_capacity(nphys);
-                        for _ in 0..nphys {
-                            ph.push(tk.int("physicalTag")?);
-                        }
-                        let nb = tk.count("numBounding")?;
-                        for _ in 0..nb {
-                            tk.int("bounding entity tag")?;
+                        let ph = tk.ints("numPhysicalTags", "physicalTag")?;
+                        if dim > 0 {
+                            tk.ints("numBounding", "bounding entity tag")?;
                         }
                         ent_phys.insert((dim, tag), ph);
                     }
@@ -271,38 +257,25 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
                     let dim = tk.int("entityDim")?;
                     tk.int("entityTag")?;
                     let param = tk.int("parametric")?;
-                    let n = tk.count("numNodesInBlock")?;
-                    let mut tags = Vec::with_capacity(n);
-                    for _ in 0..n {
-                        tags.push(tk.int("nodeTag")?);
-                    }
+                    let tags = tk.ints("numNodesInBlock", "nodeTag")?;
                     for &tag in &tags {
                         let x = tk.float("x")?;
                         let y = tk.float("y")?;
-                        let (z, zl) = {
-                            let l = tk.toks.get(tk.pos).map(|t| t.1).unwrap_or(0);
-                            (tk.float("z")?, l)
-                        };
+                        let zl = tk.line();
+                        let z = tk.float("z")?;
                         if param != 0 {
                             for _ in 0..dim.clamp(0, 3) {
                                 tk.float("parametric coordinate")?;
                             }
                         }
                         if z != 0.0 {
-                            return Err(TopoError::Msh {
-                                line: zl,
-                                section: tk.section.clone(),
-                                message: format!(
-                                    "node {tag}: z = {z} (2D meshes must lie in z = 0)"
-                                ),
-                            });
+                            return Err(tk.err_at(
+                                zl,
+                                format!("node {tag}: z = {z} (2D meshes must lie in z = 0)"),
+                            ));
                         }
                         if nodes.insert(tag, [x, y]).is_some() {
-                            return Err(TopoError::Msh {
-                                line: zl,
-                                section: tk.section.clone(),
-                                message: format!("node tag {tag} defined twice"),
-                            });
+                            return Err(tk.err_at(zl, format!("node tag {tag} defined twice")));
                         }
                         node_order.push(tag);
                     }
@@ -316,30 +289,26 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
                 tk.int("minElementTag")?;
                 tk.int("maxElementTag")?;
                 for _ in 0..nblocks {
-                    let dim = tk.int("entityDim")?;
+                    tk.int("entityDim")?;
                     let ent = tk.int("entityTag")?;
-                    let (ty, tyl) = {
-                        let l = tk.toks.get(tk.pos).map(|t| t.1).unwrap_or(0);
-                        (tk.int("elementType")?, l)
-                    };
+                    let tyl = tk.line();
+                    let ty = tk.int("elementType")?;
                     let n = tk.count("numElementsInBlock")?;
                     let nv = match ty {
                         15 => 1,
                         1 => 2,
                         2 => 3,
                         _ => {
-                            return Err(TopoError::Msh {
-                                line: tyl,
-                                section: tk.section.clone(),
-                                message: format!(
+                            return Err(tk.err_at(
+                                tyl,
+                                format!(
                                     "element type {ty} unsupported (only 15 point, 1 line, 2 triangle)"
                                 ),
-                            });
+                            ));
                         }
                     };
-                    let _ = dim;
                     for _ in 0..n {
-                        let l = tk.toks.get(tk.pos).map(|t| t.1).unwrap_or(0);
+                        let l = tk.line();
                         tk.int("elementTag")?;
                         let mut v = [0i64; 3];
                         for x in v.iter_mut().take(nv) {
@@ -427,22 +396,16 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
         if ph.is_empty() {
             continue;
         }
-        let (Some(&a), Some(&b)) = (dense.get(&v[0]), dense.get(&v[1])) else {
-            return Err(TopoError::Msh {
-                line: *l,
-                section: "$Elements".into(),
-                message: format!(
-                    "line element ({}, {}) is not an edge of a triangle",
-                    v[0], v[1]
-                ),
-            });
-        };
-        let (a, b) = (a as u32, b as u32);
-        let f = mesh.facets_around_node(a).into_iter().find(|&f| {
-            let n = mesh.facet_nodes(f);
-            (n[0] == a && n[1] == b) || (n[0] == b && n[1] == a)
+        // Both nodes used by triangles, and the facet joining them.
+        let edge = dense.get(&v[0]).zip(dense.get(&v[1])).and_then(|(&a, &b)| {
+            let (a, b) = (a as u32, b as u32);
+            let f = mesh.facets_around_node(a).into_iter().find(|&f| {
+                let n = mesh.facet_nodes(f);
+                (n[0] == a && n[1] == b) || (n[0] == b && n[1] == a)
+            })?;
+            Some((a, b, f))
         });
-        let Some(f) = f else {
+        let Some((a, b, f)) = edge else {
             return Err(TopoError::Msh {
                 line: *l,
                 section: "$Elements".into(),
@@ -477,6 +440,5 @@ pub fn parse_msh(bytes: &[u8]) -> Result<Mesh, TopoError> {
     for (name, s) in elem_sets {
         mesh.add_element_set(&name, s)?;
     }
-    let _ = FacetKind::Interior;
     Ok(mesh)
 }

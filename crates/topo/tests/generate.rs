@@ -5,6 +5,9 @@ use hydrofrac_topo::{FacetKind, Mesh, TopoError};
 use std::collections::HashSet;
 use std::time::Instant;
 
+mod common;
+use common::total_area as area;
+
 /// The KGD scene: 1 m × 1 m around a 0.24 m × 0.012 m fine zone, h = 1.12 mm.
 fn kgd(grading: f64) -> GradedRectangle {
     GradedRectangle {
@@ -26,13 +29,6 @@ fn small() -> GradedRectangle {
         fine_half_height: 0.1,
         grading: 1.3,
     }
-}
-
-fn area(m: &Mesh) -> f64 {
-    // Ordered sum: deterministic.
-    (0..m.num_elements() as u32)
-        .map(|e| m.element_area(e))
-        .sum()
 }
 
 /// Bit patterns of all node coordinates, for exact mirror look-ups.

@@ -7,6 +7,9 @@ use proptest::prelude::*;
 use proptest::sample::Index;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
+mod common;
+use common::total_area;
+
 /// A mesh description drawn by proptest.
 #[derive(Clone, Debug)]
 enum MeshSpec {
@@ -88,9 +91,7 @@ struct Reference {
 
 impl Reference {
     fn of(m: &Mesh) -> Self {
-        let area = (0..m.num_elements() as u32)
-            .map(|e| m.element_area(e))
-            .sum();
+        let area = total_area(m);
         Reference {
             elems: m.elements().to_vec(),
             coords: m.coordinates().to_vec(),
@@ -178,9 +179,7 @@ fn check_fan_components(r: &Reference, m: &Mesh, fractured: &BTreeSet<(u32, u32)
 
 /// Area, facet sharing and cohesive face coincidence.
 fn check_geometry(r: &Reference, m: &Mesh, fractured: &BTreeSet<(u32, u32)>) {
-    let area: f64 = (0..m.num_elements() as u32)
-        .map(|e| m.element_area(e))
-        .sum();
+    let area = total_area(m);
     // Same coordinates, same triangles: equal up to summation round-off (1e-12 relative).
     assert!(
         (area - r.area).abs() <= 1e-12 * r.area,

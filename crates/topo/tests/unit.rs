@@ -4,6 +4,9 @@ use hydrofrac_topo::generate::{RandomRectangle, StructuredRectangle, min_angle_d
 use hydrofrac_topo::msh::parse_msh;
 use hydrofrac_topo::{CrackEnd, FacetKind, Mesh, TopoError, signed_area};
 
+mod common;
+use common::total_area;
+
 fn square() -> Mesh {
     // Two triangles, the second given clockwise.
     Mesh::from_triangles(
@@ -211,9 +214,7 @@ fn structured_rectangle_is_symmetric_with_crack_line_edges() {
         }
     }
     // Total area = width × height (exactly up to round-off).
-    let area: f64 = (0..m.num_elements() as u32)
-        .map(|e| m.element_area(e))
-        .sum();
+    let area = total_area(&m);
     assert!((area - 60.0).abs() < 1e-10);
     // Crack line: horizontal facets on y = 0 spanning the full width.
     let line = m.facet_set("crack_line").unwrap();
@@ -289,19 +290,16 @@ fn generator_rejects_bad_parameters() {
 
 #[test]
 fn random_rectangle_has_delaunay_quality_and_crack_line() {
-    let m = RandomRectangle {
+    let g = RandomRectangle {
         width: 4.0,
         height: 2.0,
         h: 0.2,
         jitter: 0.25,
         seed: 7,
         crack_line: true,
-    }
-    .build()
-    .unwrap();
-    let area: f64 = (0..m.num_elements() as u32)
-        .map(|e| m.element_area(e))
-        .sum();
+    };
+    let m = g.build().unwrap();
+    let area = total_area(&m);
     assert!((area - 8.0).abs() < 1e-10);
     // Jitter 0.25 h on a triangular lattice: angles stay well above 15 degrees.
     let amin = min_angle_deg(&m);
@@ -314,16 +312,7 @@ fn random_rectangle_has_delaunay_quality_and_crack_line() {
         .sum();
     assert!((len - 4.0).abs() < 1e-12, "crack line length {len}");
     // Same seed, same mesh; different seed, different mesh.
-    let again = RandomRectangle {
-        width: 4.0,
-        height: 2.0,
-        h: 0.2,
-        jitter: 0.25,
-        seed: 7,
-        crack_line: true,
-    }
-    .build()
-    .unwrap();
+    let again = g.build().unwrap();
     assert_eq!(m.elements(), again.elements());
     assert_eq!(m.coordinates(), again.coordinates());
 }
@@ -580,7 +569,7 @@ fn gmsh_ascii_reader_reads_nodes_elements_and_physical_groups() {
     let m = parse_msh(MSH.as_bytes()).unwrap();
     assert_eq!(m.num_nodes(), 5);
     assert_eq!(m.num_elements(), 4);
-    let area: f64 = (0..4).map(|e| m.element_area(e)).sum();
+    let area = total_area(&m);
     assert!((area - 1.0).abs() < 1e-14);
     let b = m.facet_set("bottom").unwrap();
     assert_eq!(b.len(), 1);

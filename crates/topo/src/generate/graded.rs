@@ -1,6 +1,9 @@
 //! [`GradedRectangle`]: a 2:1-balanced quadtree triangulation graded away from a fine crack zone.
 
-use super::{MAX_GENERATED_ELEMENTS, add_box_sets, positive};
+use super::{
+    MAX_GENERATED_ELEMENTS, add_box_sets, facets_where, grading, non_negative, positive,
+    too_many_elements,
+};
 use crate::error::TopoError;
 use crate::mesh::Mesh;
 use std::collections::{BTreeSet, HashMap, HashSet};
@@ -118,21 +121,9 @@ impl GradedRectangle {
         positive("height", self.height)?;
         positive("h_fine", self.h_fine)?;
         positive("fine_half_length", self.fine_half_length)?;
-        if !(self.grading.is_finite() && self.grading >= 1.0) {
-            return Err(TopoError::InvalidParameter {
-                name: "grading",
-                value: self.grading,
-                bound: "finite and >= 1",
-            });
-        }
+        grading(self.grading)?;
         let hf = self.fine_half_height;
-        if !(hf.is_finite() && hf >= 0.0) {
-            return Err(TopoError::InvalidParameter {
-                name: "fine_half_height",
-                value: hf,
-                bound: "finite and >= 0",
-            });
-        }
+        non_negative("fine_half_height", hf)?;
         let (hx, hy) = (0.5 * self.width, 0.5 * self.height);
         let lf = self.fine_half_length;
         // All values are finite here, so plain comparisons are NaN-safe.
@@ -156,11 +147,7 @@ impl GradedRectangle {
         let mf = ((hf / h) * (1.0 - 1e-12)).ceil().max(1.0);
         let fine_cells = 8.0 * nf * mf;
         if fine_cells > MAX_GENERATED_ELEMENTS as f64 {
-            return Err(TopoError::TooLarge {
-                what: "elements",
-                count: fine_cells.min(usize::MAX as f64) as usize,
-                max: MAX_GENERATED_ELEMENTS,
-            });
+            return Err(too_many_elements(fine_cells.min(usize::MAX as f64) as usize));
         }
         let (nfx, nfy) = (nf as i64, mf as i64);
         let (ax, ay) = (hx / h, hy / h);
@@ -182,27 +169,19 @@ impl GradedRectangle {
         })?;
         let roots = 4.0 * (kax + mx) * (kay + my);
         if roots * 2.0 > MAX_GENERATED_ELEMENTS as f64 {
-            return Err(TopoError::TooLarge {
-                what: "elements",
-                count: (roots * 2.0).min(usize::MAX as f64) as usize,
-                max: MAX_GENERATED_ELEMENTS,
-            });
+            return Err(too_many_elements(
+                (roots * 2.0).min(usize::MAX as f64) as usize
+            ));
         }
         let rs = 1i64 << lev;
-        let xaxis = Axis {
-            xa: kax as i64 * rs,
-            nx: (kax + mx) as i64 * rs,
-            half: hx,
+        let axis = |ka: f64, m: f64, half: f64| Axis {
+            xa: ka as i64 * rs,
+            nx: (ka + m) as i64 * rs,
+            half,
             fine_len: lf,
             n: nf,
         };
-        let yaxis = Axis {
-            xa: kay as i64 * rs,
-            nx: (kay + my) as i64 * rs,
-            half: hy,
-            fine_len: lf,
-            n: nf,
-        };
+        let (xaxis, yaxis) = (axis(kax, mx, hx), axis(kay, my, hy));
 
         // 1. Refine every root cell by the size criterion.
         let g = self.grading;
@@ -236,11 +215,7 @@ impl GradedRectangle {
             } else {
                 leaves.insert((k, i, j));
                 if leaves.len() > max_leaves {
-                    return Err(TopoError::TooLarge {
-                        what: "elements",
-                        count: 2 * leaves.len(),
-                        max: MAX_GENERATED_ELEMENTS,
-                    });
+                    return Err(too_many_elements(2 * leaves.len()));
                 }
             }
         }
@@ -279,11 +254,7 @@ impl GradedRectangle {
                     }
                     work.push(cell);
                     if leaves.len() > max_leaves {
-                        return Err(TopoError::TooLarge {
-                            what: "elements",
-                            count: 2 * leaves.len(),
-                            max: MAX_GENERATED_ELEMENTS,
-                        });
+                        return Err(too_many_elements(2 * leaves.len()));
                     }
                 }
             }
@@ -351,13 +322,9 @@ impl GradedRectangle {
             .collect();
         let mut mesh = Mesh::from_triangles(coords, tris)?;
         add_box_sets(&mut mesh, -hx, hx, -hy, hy)?;
-        let line: Vec<u32> = (0..mesh.num_facets() as u32)
-            .filter(|&f| {
-                let [a, b] = mesh.facet_nodes(f);
-                let (pa, pb) = (mesh.coords[a as usize], mesh.coords[b as usize]);
-                pa[1] == 0.0 && pb[1] == 0.0 && pa[0].abs() <= lf && pb[0].abs() <= lf
-            })
-            .collect();
+        let line = facets_where(&mesh, 0..mesh.num_facets() as u32, |p| {
+            p[1] == 0.0 && p[0].abs() <= lf
+        });
         mesh.add_facet_set("crack_line", line)?;
         Ok(mesh)
     }
