@@ -210,7 +210,7 @@ pub fn frame(x: &[[f64; 2]; 4]) -> Option<([f64; 2], [f64; 2])> {
     let m1 = [0.5 * (x[1][0] + x[3][0]), 0.5 * (x[1][1] + x[3][1])];
     let d = [m1[0] - m0[0], m1[1] - m0[1]];
     let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    if l.is_nan() || l <= 0.0 || !l.is_finite() {
+    if l <= 0.0 || !l.is_finite() {
         return None;
     }
     let t = [d[0] / l, d[1] / l];

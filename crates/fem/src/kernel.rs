@@ -102,7 +102,8 @@ impl Simd {
     }
 }
 
-/// Inputs of the fused tile kernel.
+/// Inputs of the element kernels: the fused tile kernel and the scalar per-element stress and
+/// force that every other bulk loop (two-pass kernel, stresses, stiffness product) calls.
 pub(crate) struct TileKernel<'a> {
     /// Elastic constants (D11, D12, D33).
     pub(crate) d: (f64, f64, f64),
@@ -138,18 +139,27 @@ impl TileKernel<'_> {
         }
     }
 
+    /// Stress (σ₀ included) of element `e`: [`element::strain`] then [`element::stress`].
+    #[inline(always)]
+    pub(crate) fn stress(&self, e: usize) -> [f64; 3] {
+        let ue = element::displacements(self.u.as_flattened(), self.conn[e]);
+        let s0 = self.s0.map_or([0.0; 3], |s| s[e]);
+        element::stress(self.d, element::strain(&self.geo.grad(e), &ue), s0)
+    }
+
+    /// Nodal forces (fx1, fy1, fx2, fy2, fx3, fy3) of element `e`: [`TileKernel::stress`]
+    /// then [`element::force`].
+    #[inline(always)]
+    pub(crate) fn force(&self, e: usize) -> [f64; 6] {
+        element::force(&self.geo.grad(e), self.stress(e), self.geo.at(e))
+    }
+
     /// One element, scalar.
     #[inline(always)]
     fn one(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
         let len = ft.len() as u32;
         let tri = self.conn[e];
-        let u = self.u;
-        let [u0, u1, u2] = [u[tri[0] as usize], u[tri[1] as usize], u[tri[2] as usize]];
-        let ue = [u0[0], u0[1], u1[0], u1[1], u2[0], u2[1]];
-        let g = self.geo.grad(e);
-        let s0 = self.s0.map_or([0.0; 3], |s| s[e]);
-        let sig = element::stress(self.d, element::strain(&g, &ue), s0);
-        let f = element::force(&g, sig, self.geo.at(e));
+        let f = self.force(e);
         for k in 0..3 {
             let l = tri[k].wrapping_sub(n0);
             if l < len {

@@ -294,16 +294,9 @@ impl<L: CohesiveLaw> Model<L> {
         m.v = vec![0.0; 2 * nn];
         m.f_user = vec![0.0; 2 * nn];
         m.cons = vec![Constraint::Free; 2 * nn];
+        // builds the cohesive slots, at the law's initial state
         m.sync_topology();
-        for c in 0..m.mesh.num_cohesives() {
-            let _ = c;
-            let l = m.law.clone();
-            m.laws.push(l);
-        }
-        let st = m.law.initial_state();
-        for s in m.coh.iter_mut() {
-            s.states = [st; 2];
-        }
+        m.laws = vec![m.law.clone(); m.mesh.num_cohesives()];
         m.reset_energies();
         Ok(m)
     }
@@ -327,7 +320,7 @@ impl<L: CohesiveLaw> Model<L> {
                 .sum::<f64>()
                 / 3.0;
             let min_area = 1e-12 * l2;
-            if area.is_nan() || area <= min_area || !area.is_finite() {
+            if area <= min_area || !area.is_finite() {
                 return Err(FemError::DegenerateElement {
                     element: e,
                     area,
@@ -337,9 +330,6 @@ impl<L: CohesiveLaw> Model<L> {
             geo.push(g, area * t);
         }
         self.geo = geo;
-        // the two-pass buffer and the stress buffer are sized on first use
-        self.felem = vec![];
-        self.stress = vec![];
         Ok(())
     }
 
@@ -390,11 +380,11 @@ impl<L: CohesiveLaw> Model<L> {
             &mut self.f_int,
             &mut self.f_coh,
             &mut self.f_ext,
+            &mut self.f_user,
             &mut self.g_prev,
         ] {
             a.resize(2 * nn, 0.0);
         }
-        self.f_user.resize(2 * nn, 0.0);
         // initial-stress nodal force
         self.f0 = vec![0.0; 2 * nn];
         if let Some(s0) = &self.s0 {
@@ -485,6 +475,18 @@ impl<L: CohesiveLaw> Model<L> {
         self.tile_elements = total;
     }
 
+    /// Reference length l, unit tangent t (from the first to the second of
+    /// [`Mesh::facet_nodes`]) and normal n = (t_y, −t_x) of facet `f`.
+    fn facet_frame(&self, f: FacetId) -> (f64, [f64; 2], [f64; 2]) {
+        let [a, b] = self.mesh.facet_nodes(f);
+        let pa = self.mesh.coordinates()[a as usize];
+        let pb = self.mesh.coordinates()[b as usize];
+        let d = [pb[0] - pa[0], pb[1] - pa[1]];
+        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        let t = [d[0] / l, d[1] / l];
+        (l, t, [t[1], -t[0]])
+    }
+
     fn rebuild_absorbing(&mut self) {
         let mut acc: BTreeMap<u32, [f64; 3]> = BTreeMap::new();
         let rho = self.material.density();
@@ -492,12 +494,7 @@ impl<L: CohesiveLaw> Model<L> {
         let th = self.material.thickness();
         for &f in &self.absorbing_facets {
             let [a, b] = self.mesh.facet_nodes(f);
-            let pa = self.mesh.coordinates()[a as usize];
-            let pb = self.mesh.coordinates()[b as usize];
-            let d = [pb[0] - pa[0], pb[1] - pa[1]];
-            let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-            let t = [d[0] / l, d[1] / l];
-            let n = [t[1], -t[0]];
+            let (l, t, n) = self.facet_frame(f);
             let c = 0.5 * l * th * rho;
             let m = [
                 c * (cp * n[0] * n[0] + cs * t[0] * t[0]),
@@ -554,22 +551,9 @@ impl<L: CohesiveLaw> Model<L> {
     }
     /// Element stresses (σxx, σyy, σxy) (Pa) at the current state, initial stress included.
     pub fn element_stresses(&self) -> Vec<[f64; 3]> {
-        let s0 = self.s0.as_deref();
-        (0..self.conn.len())
-            .map(|e| {
-                let tri = self.conn[e];
-                let mut ue = [0.0; 6];
-                for k in 0..3 {
-                    ue[2 * k] = self.u[2 * tri[k] as usize];
-                    ue[2 * k + 1] = self.u[2 * tri[k] as usize + 1];
-                }
-                element::stress(
-                    self.d,
-                    element::strain(&self.geo.grad(e), &ue),
-                    s0.map_or([0.0; 3], |s| s[e]),
-                )
-            })
-            .collect()
+        let mut s = vec![[0.0; 3]; self.conn.len()];
+        self.stresses_into(&mut s);
+        s
     }
     /// Model time (s).
     pub fn time(&self) -> f64 {
@@ -706,14 +690,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// a cut or cohesive facet (a crack: this is how fluid pressure arrives), on the one face of a
     /// boundary facet. An uncut interior facet is an error. Replaces an earlier pressure there.
     pub fn set_facet_pressure(&mut self, f: FacetId, p: f64) -> Result<(), FemError> {
-        self.check_facet(f)?;
-        finite("pressure", p)?;
-        if self.mesh.facet_kind(f) == FacetKind::Interior {
-            return Err(FemError::FacetNotLoadable { facet: f });
-        }
-        self.pressures.insert(f, p);
-        self.refresh_external();
-        Ok(())
+        self.set_facet_pressures(&[(f, p)])
     }
 
     /// Sets many facet pressures at once (see [`Model::set_facet_pressure`]); atomic on error.
@@ -800,12 +777,7 @@ impl<L: CohesiveLaw> Model<L> {
                 Some(e) => e as usize,
                 None => continue,
             };
-            let [a, b] = self.mesh.facet_nodes(f);
-            let pa = self.mesh.coordinates()[a as usize];
-            let pb = self.mesh.coordinates()[b as usize];
-            let d = [pb[0] - pa[0], pb[1] - pa[1]];
-            let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-            let n = [d[1] / l, -d[0] / l];
+            let (_, _, n) = self.facet_frame(f);
             let s = s0[e];
             let t = [s[0] * n[0] + s[2] * n[1], s[2] * n[0] + s[1] * n[1]];
             self.tractions.insert((f, Side::Minus), t);
@@ -1139,82 +1111,73 @@ impl<L: CohesiveLaw> Model<L> {
         ne * per_e + nn * (16.0 + 16.0 + 4.0)
     }
 
+    /// The element kernels of this mesh and material at the displacement `u` (flat, x/y
+    /// interleaved) with the initial stress `s0`.
+    fn kernel<'a>(&'a self, u: &'a [f64], s0: Option<&'a [[f64; 3]]>) -> TileKernel<'a> {
+        TileKernel {
+            d: self.d,
+            u: u.as_chunks::<2>().0,
+            conn: &self.conn,
+            geo: &self.geo,
+            s0,
+        }
+    }
+
     /// Bulk internal force into `f_int` (fused kernel where available).
     fn compute_bulk_forces(&mut self) {
         if !self.uses_fused_internal_force() {
             self.bulk_forces_two_pass();
             return;
         }
-        let k = TileKernel {
-            d: self.d,
-            u: self.u.as_chunks::<2>().0,
-            conn: &self.conn,
-            geo: &self.geo,
-            s0: self.s0.as_deref(),
-        };
+        let mut f = std::mem::take(&mut self.f_int);
+        let k = self.kernel(&self.u, self.s0.as_deref());
         let tile_ptr = &self.tile_ptr;
         let runs = &self.tile_runs;
-        self.f_int
-            .par_chunks_mut(2 * TILE)
-            .enumerate()
-            .for_each(|(t, ft)| {
-                let ft = ft.as_chunks_mut::<2>().0;
-                ft.fill([0.0; 2]);
-                let runs = &runs[tile_ptr[t] as usize..tile_ptr[t + 1] as usize];
-                k.run_tile(runs, (t * TILE) as u32, ft, Simd::Avx512);
-            });
+        f.par_chunks_mut(2 * TILE).enumerate().for_each(|(t, ft)| {
+            let ft = ft.as_chunks_mut::<2>().0;
+            ft.fill([0.0; 2]);
+            let runs = &runs[tile_ptr[t] as usize..tile_ptr[t + 1] as usize];
+            k.run_tile(runs, (t * TILE) as u32, ft, Simd::Avx512);
+        });
+        self.f_int = f;
     }
 
-    /// Two-pass kernel: element forces into a per-element buffer in parallel, then a parallel
-    /// per-node gather in fixed element order.
+    /// The two-pass kernel on `f_int` at the current displacement (see [`Model::two_pass`]).
     fn bulk_forces_two_pass(&mut self) {
-        let d = self.d;
-        let u = &self.u;
-        let s0 = self.s0.as_deref();
-        let conn = &self.conn;
-        let geo = &self.geo;
-        self.felem.resize(conn.len(), [0.0; 6]);
-        self.felem
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, fe)| {
-                let base = c * CHUNK;
-                for (i, f) in fe.iter_mut().enumerate() {
-                    let e = base + i;
-                    let tri = conn[e];
-                    let ue = element::displacements(u, tri);
-                    let g = &geo.grad(e);
-                    let sig =
-                        element::stress(d, element::strain(g, &ue), s0.map_or([0.0; 3], |s| s[e]));
-                    *f = element::force(g, sig, geo.at(e));
-                }
-            });
-        gather(&self.gptr, &self.gidx, &self.felem, &mut self.f_int);
+        let mut fe = std::mem::take(&mut self.felem);
+        let mut f = std::mem::take(&mut self.f_int);
+        fe.resize(self.conn.len(), [0.0; 6]);
+        self.two_pass(&self.kernel(&self.u, self.s0.as_deref()), &mut fe, &mut f);
+        (self.felem, self.f_int) = (fe, f);
+    }
+
+    /// Two-pass kernel: the element forces of `k` into the per-element buffer `fe` in
+    /// parallel, then a parallel per-node gather into `f` in fixed element order.
+    fn two_pass(&self, k: &TileKernel<'_>, fe: &mut [[f64; 6]], f: &mut [f64]) {
+        fe.par_chunks_mut(CHUNK).enumerate().for_each(|(c, fc)| {
+            for (i, out) in fc.iter_mut().enumerate() {
+                *out = k.force(c * CHUNK + i);
+            }
+        });
+        gather(&self.gptr, &self.gidx, fe, f);
+    }
+
+    /// Element stresses at the current displacement into `out` (one per element), in parallel.
+    fn stresses_into(&self, out: &mut [[f64; 3]]) {
+        let k = self.kernel(&self.u, self.s0.as_deref());
+        out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, sc)| {
+            for (i, s) in sc.iter_mut().enumerate() {
+                *s = k.stress(c * CHUNK + i);
+            }
+        });
     }
 
     /// Element stresses at the current displacement into `stress` (for the insertion check).
     fn compute_stresses(&mut self) {
-        let d = self.d;
-        let u = &self.u;
-        let s0 = self.s0.as_deref();
-        let conn = &self.conn;
-        let geo = &self.geo;
-        self.stress.resize(conn.len(), [0.0; 3]);
-        self.stress
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, se)| {
-                for (i, s) in se.iter_mut().enumerate() {
-                    let e = c * CHUNK + i;
-                    let tri = conn[e];
-                    let ue = element::displacements(u, tri);
-                    *s = element::stress(
-                        d,
-                        element::strain(&geo.grad(e), &ue),
-                        s0.map_or([0.0; 3], |s| s[e]),
-                    );
-                }
-            });
+        let mut s = std::mem::take(&mut self.stress);
+        s.resize(self.conn.len(), [0.0; 3]);
+        self.stresses_into(&mut s);
+        self.stress = s;
     }
 
     /// Cohesive forces into `f_coh`, updating histories, separations, tractions and the work.
@@ -1411,13 +1374,9 @@ impl<L: CohesiveLaw> Model<L> {
     /// cohesive: Σ over a node's cohesive elements of (4/3) L₀ t k_max / m_node).
     pub fn lambda_upper_bound(&self) -> f64 {
         let rho = self.material.density();
-        let d = self.d;
         let bulk = (0..self.conn.len())
             .into_par_iter()
-            .map(|e| {
-                let k = element::stiffness(&self.geo.grad(e), d, self.geo.at(e));
-                element::max_eigenvalue6(&k) * 3.0 / (rho * self.rho_factor[e] * self.geo.at(e))
-            })
+            .map(|e| self.element_lambda(e, rho * self.rho_factor[e]))
             .reduce(|| 0.0, f64::max);
         let mut per_node = vec![0.0; self.num_nodes()];
         for (c, s) in self.coh.iter().enumerate() {
@@ -1433,6 +1392,13 @@ impl<L: CohesiveLaw> Model<L> {
             .map(|(b, m)| b / m)
             .fold(0.0, f64::max);
         bulk + coh
+    }
+
+    /// λ_max(M_e⁻¹K_e) of element `e` at the density `density` (lumped mass ρ A t / 3 per node).
+    fn element_lambda(&self, e: usize, density: f64) -> f64 {
+        let at = self.geo.at(e);
+        let k = element::stiffness(&self.geo.grad(e), self.d, at);
+        element::max_eigenvalue6(&k) * 3.0 / (density * at)
     }
 
     fn estimate_lambda(&mut self) -> LambdaEstimate {
@@ -1488,51 +1454,45 @@ impl<L: CohesiveLaw> Model<L> {
         est
     }
 
+    /// The frame (t, n) of cohesive slot `s` in the current configuration (the x axis where it
+    /// is degenerate), in which its stiffness bound acts.
+    fn cohesive_bound_frame(&self, s: &CohesiveSlot<L::State>) -> ([f64; 2], [f64; 2]) {
+        let xc = s.nodes.map(|n| {
+            let n = n as usize;
+            [
+                self.x0[2 * n] + self.u[2 * n],
+                self.x0[2 * n + 1] + self.u[2 * n + 1],
+            ]
+        });
+        cohesive::frame(&xc).unwrap_or(([1.0, 0.0], [0.0, -1.0]))
+    }
+
+    /// Nodal forces `[minus0, minus1, plus0, plus1]` of cohesive element `c` at its stiffness
+    /// bound (kn Δn, kt Δt with (kn, kt) = `max_stiffness()`) for the nodal displacements `uc`,
+    /// in the frame `(t, n)`.
+    fn cohesive_bound_forces(
+        &self,
+        c: usize,
+        (t, n): ([f64; 2], [f64; 2]),
+        uc: &[[f64; 2]; 4],
+    ) -> [[f64; 2]; 4] {
+        let (kn, kt) = self.laws[c].max_stiffness();
+        let w = self.coh[c].weight;
+        let mut f = [[0.0; 2]; 4];
+        for q in 0..2 {
+            let (dn, dt) = cohesive::separations(uc, t, n, q);
+            cohesive::add_forces(&mut f, t, n, q, w, kn * dn, kt * dt);
+        }
+        f
+    }
+
     /// y = (K_bulk + K_coh) x with the cohesive stiffness at its bound `max_stiffness()` in the
     /// current frame; `fe` is an element buffer.
     fn apply_stiffness_into(&self, x: &[f64], y: &mut [f64], fe: &mut [[f64; 6]]) {
-        let d = self.d;
-        let conn = &self.conn;
-        let geo = &self.geo;
-        fe.par_chunks_mut(CHUNK).enumerate().for_each(|(c, fc)| {
-            for (i, f) in fc.iter_mut().enumerate() {
-                let e = c * CHUNK + i;
-                let tri = conn[e];
-                let ue = [
-                    x[2 * tri[0] as usize],
-                    x[2 * tri[0] as usize + 1],
-                    x[2 * tri[1] as usize],
-                    x[2 * tri[1] as usize + 1],
-                    x[2 * tri[2] as usize],
-                    x[2 * tri[2] as usize + 1],
-                ];
-                let g = &geo.grad(e);
-                *f = element::force(
-                    g,
-                    element::stress(d, element::strain(g, &ue), [0.0; 3]),
-                    geo.at(e),
-                );
-            }
-        });
-        gather(&self.gptr, &self.gidx, fe, y);
+        self.two_pass(&self.kernel(x, None), fe, y);
         for (c, s) in self.coh.iter().enumerate() {
-            let (kn, kt) = self.laws[c].max_stiffness();
-            let mut xc = [[0.0; 2]; 4];
-            let mut uc = [[0.0; 2]; 4];
-            for (k, &n) in s.nodes.iter().enumerate() {
-                let n = n as usize;
-                uc[k] = [x[2 * n], x[2 * n + 1]];
-                xc[k] = [
-                    self.x0[2 * n] + self.u[2 * n],
-                    self.x0[2 * n + 1] + self.u[2 * n + 1],
-                ];
-            }
-            let (t, nn) = cohesive::frame(&xc).unwrap_or(([1.0, 0.0], [0.0, -1.0]));
-            let mut f = [[0.0; 2]; 4];
-            for q in 0..2 {
-                let (dn, dt) = cohesive::separations(&uc, t, nn, q);
-                cohesive::add_forces(&mut f, t, nn, q, s.weight, kn * dn, kt * dt);
-            }
+            let uc = s.nodes.map(|n| [x[2 * n as usize], x[2 * n as usize + 1]]);
+            let f = self.cohesive_bound_forces(c, self.cohesive_bound_frame(s), &uc);
             for (k, &n) in s.nodes.iter().enumerate() {
                 y[2 * n as usize] += f[k][0];
                 y[2 * n as usize + 1] += f[k][1];
@@ -1772,7 +1732,6 @@ impl<L: CohesiveLaw> Model<L> {
         opts: &ExtrinsicOptions,
     ) -> Vec<(FacetId, L::State, [f64; 2], L)> {
         if self.candidates.is_none() {
-            let coords = self.mesh.coordinates();
             let mut v = vec![];
             for f in 0..self.mesh.num_facets() as FacetId {
                 if self.mesh.facet_kind(f) != FacetKind::Interior
@@ -1784,16 +1743,11 @@ impl<L: CohesiveLaw> Model<L> {
                 let (Some(a), Some(b)) = (els[0], els[1]) else {
                     continue;
                 };
-                let [na, nb] = self.mesh.facet_nodes(f);
-                let pa = coords[na as usize];
-                let pb = coords[nb as usize];
-                let d = [pb[0] - pa[0], pb[1] - pa[1]];
-                let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                let t = [d[0] / l, d[1] / l];
+                let (_, t, n) = self.facet_frame(f);
                 v.push(Candidate {
                     facet: f,
                     elems: [a, b],
-                    n: [t[1], -t[0]],
+                    n,
                     t,
                 });
             }
@@ -1854,9 +1808,7 @@ impl<L: CohesiveLaw> Model<L> {
         let rho = self.material.density();
         let (mut base, mut scaled, mut count) = (0.0, 0.0, 0);
         for e in 0..self.conn.len() {
-            let k = element::stiffness(&self.geo.grad(e), self.d, self.geo.at(e));
-            let lam = element::max_eigenvalue6(&k) * 3.0 / (rho * self.geo.at(e));
-            let dte = 2.0 / lam.sqrt();
+            let dte = 2.0 / self.element_lambda(e, rho).sqrt();
             let f = if dte < target_dt {
                 (target_dt / dte).powi(2)
             } else {
@@ -1931,7 +1883,6 @@ impl<L: CohesiveLaw> Model<L> {
     }
 }
 
-/// The element data the fused kernel reads.
 /// f[node] = Σ over the node's (element, local) entries of the element force, in ascending
 /// element order (the same order a serial scatter uses, so the result is bit-identical to it).
 fn gather(gptr: &[u32], gidx: &[u32], fe: &[[f64; 6]], f: &mut [f64]) {
@@ -1976,25 +1927,12 @@ impl<L: CohesiveLaw> Model<L> {
         }
         if with_cohesive {
             for (c, s) in self.coh.iter().enumerate() {
-                let (kn, kt) = self.laws[c].max_stiffness();
-                let mut xc = [[0.0; 2]; 4];
-                for (k, &nd) in s.nodes.iter().enumerate() {
-                    let nd = nd as usize;
-                    xc[k] = [
-                        self.x0[2 * nd] + self.u[2 * nd],
-                        self.x0[2 * nd + 1] + self.u[2 * nd + 1],
-                    ];
-                }
-                let (t, nn) = cohesive::frame(&xc).unwrap_or(([1.0, 0.0], [0.0, -1.0]));
+                let frame = self.cohesive_bound_frame(s);
                 // column j of the 8×8 matrix = forces of a unit displacement of local dof j
                 for j in 0..8 {
                     let mut uc = [[0.0; 2]; 4];
                     uc[j / 2][j % 2] = 1.0;
-                    let mut f = [[0.0; 2]; 4];
-                    for q in 0..2 {
-                        let (dn, dt) = cohesive::separations(&uc, t, nn, q);
-                        cohesive::add_forces(&mut f, t, nn, q, s.weight, kn * dn, kt * dt);
-                    }
+                    let f = self.cohesive_bound_forces(c, frame, &uc);
                     let col = 2 * s.nodes[j / 2] as usize + j % 2;
                     for i in 0..8 {
                         if f[i / 2][i % 2] != 0.0 {
