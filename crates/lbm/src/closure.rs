@@ -364,36 +364,48 @@ const ANTI_DRAG: f64 = 0.25;
 /// Largest drag tried (the flux of a gap of 1e-4 cell needs ~1e8).
 const K_MAX: f64 = 1e14;
 
-/// Drag coefficient for a gap: returns (k, Q(0)/Q_cl, Q(k)/Q_cl, w).
-///
-/// Q(k) decreases with k. Where the lattice over-predicts (Q(0) > target) k > 0 is found in
-/// t = ln(1 + k); where it under-predicts, a negative k (anti-drag: the lattice's own wall
-/// friction is too large) is allowed down to −¼ λ, λ = −ln ρ(M) the decay rate per step of
-/// the slowest x-invariant mode without drag; if the target needs more, k = 0.
-pub(crate) fn calibrate(rows: &[ColumnRow], p: Params, nu: f64, cl: &GapClosure) -> [f64; 4] {
-    let w: f64 = rows.iter().map(|r| 1.0 - r.eps).sum();
+/// Calibrates the drag of a gap with rows `rows` and aperture `w` = Σ (1 − ε) over them:
+/// returns (k, Q(0)/Q_cl, Q(k)/Q_cl).
+pub(crate) fn calibrate(
+    rows: &[ColumnRow],
+    w: f64,
+    p: Params,
+    nu: f64,
+    cl: &GapClosure,
+) -> (f64, f64, f64) {
     let model = ColumnModel { rows, p };
     let qcl = w * w * w / (12.0 * nu);
     let q0 = model.flux(0.0);
     let r = cl.blend(w);
     let target = qcl + (1.0 - r) * (q0 - qcl);
+    let k = drag_coefficient(&model, q0, target, nu, w);
+    let q = if k == 0.0 { q0 } else { model.flux(k) };
+    (k, q0 / qcl, q / qcl)
+}
+
+/// Drag coefficient k that brings the flux Q(0) = `q0` of the gap to `target` (0: none).
+///
+/// Q(k) decreases with k. Where the lattice over-predicts (Q(0) > target) k > 0 is found in
+/// t = ln(1 + k); where it under-predicts, a negative k (anti-drag: the lattice's own wall
+/// friction is too large) is allowed down to −¼ λ, λ = −ln ρ(M) the decay rate per step of
+/// the slowest x-invariant mode without drag; if the target needs more, k = 0.
+fn drag_coefficient(model: &ColumnModel<'_>, q0: f64, target: f64, nu: f64, w: f64) -> f64 {
     if !(target > 0.0 && q0 > 0.0) || q0 == target {
-        return [0.0, q0 / qcl, q0 / qcl, w];
+        return 0.0;
     }
     if q0 < target {
         let k_min = -ANTI_DRAG * model.slowest_decay().min(1.0);
         let q_min = model.flux(k_min);
         if q_min <= target {
             // out of reach within the stability bound: no anti-drag at all
-            return [0.0, q0 / qcl, q0 / qcl, w];
+            return 0.0;
         }
         // bracket [k_min, 0]: Q(k_min) > target > Q(0); regula falsi (Illinois) in k
-        let k = illinois(
+        return illinois(
             |k| (model.flux(k) / target).ln(),
             (k_min, (q_min / target).ln()),
             (0.0, (q0 / target).ln()),
         );
-        return [k, q0 / qcl, model.flux(k) / qcl, w];
     }
     // h(t) = ln(Q(k)/target), t = ln(1 + k): h(0) > 0, decreasing
     let h = |t: f64| -> f64 {
@@ -412,14 +424,11 @@ pub(crate) fn calibrate(rows: &[ColumnRow], p: Params, nu: f64, cl: &GapClosure)
         (t0, h0) = (t1, h1);
         t1 += 4f64.ln();
         if t1 > K_MAX.ln() {
-            let k = t0.exp_m1();
-            return [k, q0 / qcl, model.flux(k) / qcl, w];
+            return t0.exp_m1();
         }
         h1 = h(t1);
     }
-    let t = illinois(h, (t0, h0), (t1, h1));
-    let k = t.exp_m1();
-    [k, q0 / qcl, model.flux(k) / qcl, w]
+    illinois(h, (t0, h0), (t1, h1)).exp_m1()
 }
 
 /// Root of a decreasing h on a bracket (a, h(a) > 0), (b, h(b) < 0): Illinois regula falsi,

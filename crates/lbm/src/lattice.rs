@@ -1079,7 +1079,7 @@ impl<T: Real> Lattice<T> {
                             .collect(),
                     })
                     .collect();
-                let [k, r0, r1, w] = crate::closure::calibrate(&crow, params, nu, &cl);
+                let (k, r0, r1) = crate::closure::calibrate(&crow, w, params, nu, &cl);
                 new_gaps.push(ClosedGap {
                     x,
                     y0,
@@ -2224,8 +2224,6 @@ impl<T: Real> Ctx<'_, T> {
             let d = &drags[gc.drag as usize];
             (d.k, d.v)
         });
-        let nl = links.len();
-        let (head, tail) = forces.split_at_mut(np + gc.links.0 as usize + nl);
         let (mut post, u, react) = collide_general(
             &q,
             gc.eps,
@@ -2237,13 +2235,12 @@ impl<T: Real> Ctx<'_, T> {
             self.omega_m,
             self.trt,
             self.op,
-            &mut head[gc.psm.0 as usize..gc.psm.0 as usize + psm.len()],
+            &mut forces[gc.psm.0 as usize..gc.psm.1 as usize],
         );
         let (ux, uy) = (u[0], u[1]);
         if gc.drag != NONE {
             // drag slots follow the psm and link slots of the row
-            let nlr = tail.len() - drags.len();
-            tail[nlr + gc.drag as usize] = react;
+            forces[forces.len() - drags.len() + gc.drag as usize] = react;
         }
         if gc.source != 0.0 {
             for a in 0..9 {

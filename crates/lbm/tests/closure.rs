@@ -8,28 +8,34 @@
 //! from 10 cells down to below one cell, whose flux and wall load are compared with the
 //! cubic-law integral (issue bound 5 %).
 mod common;
-use common::run_to_steady;
+use common::{bits, cubic_law_slot, in_pool, run_to_steady, slot_walls};
 use hydrofrac_lbm::*;
 
-/// x-invariant slot: walls at y = a and a + w in a 1-column periodic grid, pressure drop g
-/// per cell. Returns (measured Q/Q_cl, the closure's record of the gap, set before running).
-fn uniform(tau: f64, a: f64, w: f64, closure: Option<GapClosure>) -> (f64, Option<ClosedGap>) {
+/// Pressure drop per cell of the uniform slots.
+const UNIFORM_G: f64 = 1e-6;
+
+/// x-invariant slot: walls at y = a and a + w in a 1-column periodic grid, pressure drop
+/// `UNIFORM_G` per cell, closure as given (not yet run).
+fn uniform_lattice(tau: f64, a: f64, w: f64, closure: Option<GapClosure>) -> Lattice {
     let ny = (a + w).ceil() as usize + 3;
-    let nu = (tau - 0.5) / 3.0;
-    let g = 1e-6;
     let mut cfg = Config::new(1, ny, tau);
-    cfg.pressure_drop_x = g;
+    cfg.pressure_drop_x = UNIFORM_G;
     cfg.gap_closure = closure;
     let mut lat: Lattice = Lattice::new(cfg).unwrap();
-    lat.set_objects(vec![
-        SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
-        SolidObject::rectangle(-1.0, a + w, 2.0, ny as f64 + 1.0, [0.0; 2]).unwrap(),
-    ])
-    .unwrap();
+    lat.set_objects(slot_walls(a, a + w, ny, [0.0; 2], [0.0; 2]).into())
+        .unwrap();
+    lat
+}
+
+/// The uniform slot run to steady state. Returns (measured Q/Q_cl, the closure's record of
+/// the gap, set before running).
+fn uniform(tau: f64, a: f64, w: f64, closure: Option<GapClosure>) -> (f64, Option<ClosedGap>) {
+    let nu = (tau - 0.5) / 3.0;
+    let mut lat = uniform_lattice(tau, a, w, closure);
     let gap = lat.closed_gaps().first().copied();
     run_to_steady(&mut lat, 200, 1e-12, 2_000_000).unwrap();
     let q = lat.flux_through_column_face(0);
-    let qcl = g * w * w * w / (12.0 * nu);
+    let qcl = UNIFORM_G * w * w * w / (12.0 * nu);
     (q / qcl, gap)
 }
 
@@ -61,8 +67,7 @@ fn column_model_predicts_the_unclosed_lattice_flux() {
     // relative (the residual times the slow-mode time constant).
     for (tau, a, w) in uniform_cases() {
         let (measured, _) = uniform(tau, a, w, None);
-        let (_, gap) = uniform_model_only(tau, a, w);
-        let model = gap.open_flux_ratio;
+        let model = uniform_model_only(tau, a, w).open_flux_ratio;
         println!("tau {tau} a {a} w {w}: unclosed Q/Q_cl lattice {measured:.7}, model {model:.7}");
         assert!(
             (measured / model - 1.0).abs() < 1e-6,
@@ -72,19 +77,10 @@ fn column_model_predicts_the_unclosed_lattice_flux() {
 }
 
 /// The closure's record of a uniform slot's gap, without running.
-fn uniform_model_only(tau: f64, a: f64, w: f64) -> (f64, ClosedGap) {
-    let ny = (a + w).ceil() as usize + 3;
-    let mut cfg = Config::new(1, ny, tau);
-    cfg.pressure_drop_x = 1e-6;
-    cfg.gap_closure = Some(GapClosure::default());
-    let mut lat: Lattice = Lattice::new(cfg).unwrap();
-    lat.set_objects(vec![
-        SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
-        SolidObject::rectangle(-1.0, a + w, 2.0, ny as f64 + 1.0, [0.0; 2]).unwrap(),
-    ])
-    .unwrap();
+fn uniform_model_only(tau: f64, a: f64, w: f64) -> ClosedGap {
+    let lat = uniform_lattice(tau, a, w, Some(GapClosure::default()));
     assert_eq!(lat.closed_gaps().len(), 1);
-    (w, lat.closed_gaps()[0])
+    lat.closed_gaps()[0]
 }
 
 #[test]
@@ -116,17 +112,21 @@ fn closure_gives_uniform_slots_the_cubic_law_flux() {
     }
 }
 
-/// Slot between two PSM walls symmetric about y = yc with aperture w(x) (polyline sampled
-/// at every cell face), Zou–He pressure ends. Returns (Q/Q_cl, F_upper/F_cl, steps).
+/// Length (cells) and inlet aperture of the tapered slots.
+const TAPER_NX: usize = 160;
+const TAPER_W0: f64 = 10.0;
+
+/// Slot of length `TAPER_NX` between two PSM walls symmetric about y = yc with aperture
+/// w(x) ≤ `TAPER_W0` (polyline sampled at every cell face), Zou–He pressure ends. Returns
+/// (Q/Q_cl, F_upper/F_cl, steps).
 fn taper(
     w: &dyn Fn(f64) -> f64,
-    w0: f64,
-    nx: usize,
     tau: f64,
     yc_off: f64,
     closure: Option<GapClosure>,
 ) -> (f64, f64, u64) {
-    let ny = (w0.ceil() as usize) + 6;
+    let nx = TAPER_NX;
+    let ny = (TAPER_W0.ceil() as usize) + 6;
     let yc = ny as f64 / 2.0 + yc_off;
     let nu = (tau - 0.5) / 3.0;
     let dp = 0.002;
@@ -151,36 +151,37 @@ fn taper(
     if res >= 1e-8 {
         println!("  (not steady: residual {res:.1e} after {steps} steps)");
     }
-    let m = 20_000;
-    let (xa, xb) = (0.5, nx as f64 - 0.5);
-    let h = (xb - xa) / m as f64;
-    let resist: f64 = (0..m)
-        .map(|i| 12.0 * nu / w(xa + (i as f64 + 0.5) * h).powi(3) * h)
-        .sum();
-    let q_cl = dp / resist;
+    let (q_cl, fy_cl) = cubic_law_slot(w, nu, dp, nx);
     let q = lat.flux_through_column_face(nx / 2);
-    let mut fy_cl = 0.5 * dp;
-    let mut acc = 0.0;
-    for i in 0..m {
-        let x = xa + (i as f64 + 0.5) * h;
-        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
-        let p = dp - q_cl * acc;
-        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
-        fy_cl += p * h;
-    }
     let fy: f64 = lat.face_forces(0, 2.0).unwrap().iter().map(|f| f[1]).sum();
     (q / q_cl, fy / fy_cl, steps)
 }
 
-/// Linear taper w0 = 10 → w1 over 160 cells.
+/// Linear taper w0 = 10 → w1 over L = 160 cells.
 fn linear(w1: f64) -> impl Fn(f64) -> f64 {
-    move |x: f64| 10.0 + (w1 - 10.0) * x / 160.0
+    let l = TAPER_NX as f64;
+    move |x: f64| TAPER_W0 + (w1 - TAPER_W0) * x / l
 }
 
 /// Parabolic taper w1 + (10 − w1)(1 − x/L)², L = 160: flat at the narrow end, so a long
 /// stretch near w1 (a shape not used in any calibration).
 fn parabolic(w1: f64) -> impl Fn(f64) -> f64 {
-    move |x: f64| w1 + (10.0 - w1) * (1.0 - x / 160.0).powi(2)
+    let l = TAPER_NX as f64;
+    move |x: f64| w1 + (TAPER_W0 - w1) * (1.0 - x / l).powi(2)
+}
+
+/// Runs the closed taper `shape` (slot centred on a cell face) and asserts the issue's
+/// bounds: flux and upper-wall load within 5 % of the cubic-law integral Δp / ∫12μ/w³ dx
+/// and of ∫p dx.
+fn assert_closed_taper_follows_cubic_law(name: &str, shape: &dyn Fn(f64) -> f64, tau: f64) {
+    let t = std::time::Instant::now();
+    let (q, f, steps) = taper(shape, tau, 0.0, Some(GapClosure::default()));
+    println!(
+        "closed {name} tau {tau}: Q/Q_cl = {q:.4}, F/F_cl = {f:.4} ({steps} steps, {:.2} s)",
+        t.elapsed().as_secs_f64()
+    );
+    assert!((q - 1.0).abs() < 0.05, "{name} tau {tau}: flux ratio {q}");
+    assert!((f - 1.0).abs() < 0.05, "{name} tau {tau}: load ratio {f}");
 }
 
 #[test]
@@ -191,21 +192,8 @@ fn tapered_slot_to_below_one_cell_follows_cubic_law_with_closure() {
     // Q/Q_cl = 1.06 … 11.7 (docs/validation/lbm.md).
     for tau in [0.6, 0.8, 1.0] {
         for w1 in [2.0, 0.25] {
-            let t = std::time::Instant::now();
-            let (q, f, steps) = taper(
-                &linear(w1),
-                10.0,
-                160,
-                tau,
-                0.0,
-                Some(GapClosure::default()),
-            );
-            println!(
-                "closed linear taper 10->{w1} tau {tau}: Q/Q_cl = {q:.4}, F/F_cl = {f:.4} ({steps} steps, {:.2} s)",
-                t.elapsed().as_secs_f64()
-            );
-            assert!((q - 1.0).abs() < 0.05, "tau {tau} w1 {w1}: flux ratio {q}");
-            assert!((f - 1.0).abs() < 0.05, "tau {tau} w1 {w1}: load ratio {f}");
+            let name = format!("linear taper 10->{w1}");
+            assert_closed_taper_follows_cubic_law(&name, &linear(w1), tau);
         }
     }
 }
@@ -215,21 +203,7 @@ fn parabolic_taper_follows_cubic_law_with_closure() {
     // Second validation shape: parabolic taper to one cell (unclosed Q/Q_cl = 1.85 at
     // τ = 0.6). Same 5 % bounds.
     for tau in [0.6, 0.8, 1.0] {
-        let t = std::time::Instant::now();
-        let (q, f, steps) = taper(
-            &parabolic(1.0),
-            10.0,
-            160,
-            tau,
-            0.0,
-            Some(GapClosure::default()),
-        );
-        println!(
-            "closed parabolic taper 10->1 tau {tau}: Q/Q_cl = {q:.4}, F/F_cl = {f:.4} ({steps} steps, {:.2} s)",
-            t.elapsed().as_secs_f64()
-        );
-        assert!((q - 1.0).abs() < 0.05, "tau {tau}: flux ratio {q}");
-        assert!((f - 1.0).abs() < 0.05, "tau {tau}: load ratio {f}");
+        assert_closed_taper_follows_cubic_law("parabolic taper 10->1", &parabolic(1.0), tau);
     }
 }
 
@@ -246,11 +220,8 @@ fn closure_drag_balances_momentum_exactly() {
     cfg.pressure_drop_x = dp;
     cfg.gap_closure = Some(GapClosure::default());
     let mut lat: Lattice = Lattice::new(cfg).unwrap();
-    lat.set_objects(vec![
-        SolidObject::rectangle(-1.0, -1.0, 2.0, 3.3, [0.0; 2]).unwrap(),
-        SolidObject::rectangle(-1.0, 4.7, 2.0, ny as f64 + 1.0, [0.0; 2]).unwrap(),
-    ])
-    .unwrap();
+    lat.set_objects(slot_walls(3.3, 4.7, ny, [0.0; 2], [0.0; 2]).into())
+        .unwrap();
     assert!(lat.closed_gaps()[0].drag > 0.0);
     run_to_steady(&mut lat, 500, 1e-13, 2_000_000).unwrap();
     let n = (0..ny)
@@ -341,11 +312,7 @@ fn closure_is_deterministic_and_incremental_updates_match_a_rebuild() {
     b.set_objects(new).unwrap();
     assert_eq!(a.closed_gaps(), b.closed_gaps());
     let run = |lat: &Lattice, threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        in_pool(threads, || {
             let mut l = lat.clone();
             l.run(300).unwrap();
             (l.fields(), l.object_forces().to_vec())
@@ -354,7 +321,6 @@ fn closure_is_deterministic_and_incremental_updates_match_a_rebuild() {
     let (fa, oa) = run(&a, 1);
     let (fb, ob) = run(&b, 1);
     let (f2, o2) = run(&a, 2);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&fa.ux), bits(&fb.ux));
     assert_eq!(bits(&fa.dp), bits(&fb.dp));
     assert_eq!(oa, ob);
@@ -410,9 +376,9 @@ fn taper_table_with_and_without_closure() {
                     Box::new(parabolic(w1))
                 };
                 let t0 = std::time::Instant::now();
-                let (q0, f0, s0) = taper(&*f, 10.0, 160, tau, off, None);
+                let (q0, f0, s0) = taper(&*f, tau, off, None);
                 let t1 = std::time::Instant::now();
-                let (q1, f1, s1) = taper(&*f, 10.0, 160, tau, off, Some(GapClosure::default()));
+                let (q1, f1, s1) = taper(&*f, tau, off, Some(GapClosure::default()));
                 let t2 = std::time::Instant::now();
                 println!(
                     "| {name} | +{off} | {w1} | {tau} | {q0:.3} | {f0:.3} | {q1:.3} | {f1:.3} | {:.1} / {:.1} s ({s0} / {s1} steps) |",

@@ -2,7 +2,7 @@
 //! B = ε counter-check, Couette with a moving PSM wall (direction of Ω^s), and the exact
 //! momentum balance of the momentum-exchange forces.
 mod common;
-use common::{rel_l2, run_to_steady};
+use common::{rel_l2, run_to_steady, slot_walls};
 use hydrofrac_lbm::*;
 
 /// x-invariant slot between two PSM walls at y = a and y = a + h in a 1-column periodic
@@ -13,11 +13,8 @@ fn slot(tau: f64, a: f64, h: f64, dp: f64, weighting: Weighting) -> Lattice {
     cfg.pressure_drop_x = dp;
     cfg.weighting = weighting;
     let mut lat: Lattice = Lattice::new(cfg).unwrap();
-    lat.set_objects(vec![
-        SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
-        SolidObject::rectangle(-1.0, a + h, 2.0, ny as f64 + 1.0, [0.0; 2]).unwrap(),
-    ])
-    .unwrap();
+    lat.set_objects(slot_walls(a, a + h, ny, [0.0; 2], [0.0; 2]).into())
+        .unwrap();
     lat
 }
 
@@ -64,11 +61,8 @@ fn couette(op: SolidOperator, tau: f64, d: f64) -> (f64, f64, f64) {
     let mut cfg = Config::new(1, ny, tau);
     cfg.operator = op;
     let mut lat: Lattice = Lattice::new(cfg).unwrap();
-    lat.set_objects(vec![
-        SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
-        SolidObject::rectangle(-1.0, a + h, 2.0, ny as f64 + 1.0, [u, 0.0]).unwrap(),
-    ])
-    .unwrap();
+    lat.set_objects(slot_walls(a, a + h, ny, [0.0; 2], [u, 0.0]).into())
+        .unwrap();
     run_to_steady(&mut lat, 200, 1e-10, 400_000).unwrap();
     let f = lat.fields();
     let (mut num, mut ana) = (Vec::new(), Vec::new());

@@ -1,7 +1,7 @@
 //! Slots: static opening load, fluid kept in a closed slot (no leakage), geometric
 //! conservation of an opening slot, and the tapered slot against the cubic law.
 mod common;
-use common::run_to_steady;
+use common::{cubic_law_slot, run_to_steady, slot_walls};
 use hydrofrac_lbm::*;
 
 /// Upper and lower rock around a rectangular void [x0, x1] × [y0, y1], split at the
@@ -111,19 +111,13 @@ fn opening_slot_pressure_drop_matches_volume_change() {
     let v = 3e-4;
     let steps = 5000u64;
     let mut lat: Lattice = Lattice::new(Config::new(1, ny, 0.8)).unwrap();
-    let objs = |a: f64, b: f64, vv: f64| {
-        (
-            SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0, -vv]).unwrap(),
-            SolidObject::rectangle(-1.0, b, 2.0, ny as f64 + 1.0, [0.0, vv]).unwrap(),
-        )
-    };
-    let (lo, hi) = objs(a0, a0 + h0, v);
-    lat.set_objects(vec![lo, hi]).unwrap();
+    let objs = |a: f64, b: f64, vv: f64| slot_walls(a, b, ny, [0.0, -vv], [0.0, vv]);
+    lat.set_objects(objs(a0, a0 + h0, v).into()).unwrap();
     let mut opened = 0;
     for k in 1..=steps {
         let s = v * k as f64;
         let vv = if k == steps { 0.0 } else { v };
-        let (lo, hi) = objs(a0 - s, a0 + h0 + s, vv);
+        let [lo, hi] = objs(a0 - s, a0 + h0 + s, vv);
         opened += lat.update_object(0, lo).unwrap().cells_opened;
         opened += lat.update_object(1, hi).unwrap().cells_opened;
         lat.step().unwrap();
@@ -188,25 +182,8 @@ fn tapered(w0: f64, w1: f64, nx: usize, tau: f64, collision: Collision) -> (f64,
     ])
     .unwrap();
     run_to_steady(&mut lat, 500, 1e-8, 400_000).unwrap();
-    // cubic law: Q = Δp / ∫ 12ν/w³ dx between the pressure nodes (cell centres 0.5 … nx−0.5)
-    let m = 20_000;
-    let (xa, xb) = (0.5, nx as f64 - 0.5);
-    let h = (xb - xa) / m as f64;
-    let resist: f64 = (0..m)
-        .map(|i| 12.0 * nu / w(xa + (i as f64 + 0.5) * h).powi(3) * h)
-        .sum();
-    let q_cl = dp / resist;
+    let (q_cl, fy_cl) = cubic_law_slot(&w, nu, dp, nx);
     let q = lat.flux_through_column_face(nx / 2);
-    // cubic-law pressure along the face, integrated over the region of interest [0, nx]
-    let mut fy_cl = 0.5 * dp; // x ∈ [0, 0.5]: p = Δp
-    let mut acc = 0.0;
-    for i in 0..m {
-        let x = xa + (i as f64 + 0.5) * h;
-        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
-        let p = dp - q_cl * acc;
-        acc += 12.0 * nu / w(x).powi(3) * h * 0.5;
-        fy_cl += p * h;
-    }
     let fy: f64 = lat.face_forces(0, 2.0).unwrap().iter().map(|f| f[1]).sum();
     (q / q_cl, fy / fy_cl)
 }

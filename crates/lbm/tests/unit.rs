@@ -200,11 +200,7 @@ fn psm_scene<T: Real>() -> Lattice<T> {
 #[test]
 fn serial_and_parallel_runs_are_bitwise_identical() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        common::in_pool(threads, || {
             let mut lat = psm_scene::<f64>();
             lat.run(300).unwrap();
             (lat.fields(), lat.object_forces().to_vec())
@@ -212,18 +208,8 @@ fn serial_and_parallel_runs_are_bitwise_identical() {
     };
     let (f1, o1) = run(1);
     let (f2, o2) = run(2);
-    assert!(
-        f1.ux
-            .iter()
-            .zip(&f2.ux)
-            .all(|(a, b)| a.to_bits() == b.to_bits())
-    );
-    assert!(
-        f1.dp
-            .iter()
-            .zip(&f2.dp)
-            .all(|(a, b)| a.to_bits() == b.to_bits())
-    );
+    assert_eq!(common::bits(&f1.ux), common::bits(&f2.ux));
+    assert_eq!(common::bits(&f1.dp), common::bits(&f2.dp));
     assert_eq!(o1, o2);
 }
 
@@ -241,14 +227,19 @@ fn fp32_storage_follows_fp64_closely() {
     assert!(e < 1e-4, "{e}");
 }
 
-#[test]
-fn injection_source_adds_p0_times_volume_rate_each_step() {
-    // Closed box: Σδp grows by exactly p0·Q per step (mass source of the He–Luo continuity).
-    let c = Config::new(16, 16, 0.8)
+/// n × n box with bounce-back walls, the north one (the lid) moving at `lid`.
+fn walled_box(n: usize, tau: f64, lid: [f64; 2]) -> Config {
+    Config::new(n, n, tau)
         .with_side(Side::West, Bc::Wall { velocity: [0.0; 2] })
         .with_side(Side::East, Bc::Wall { velocity: [0.0; 2] })
         .with_side(Side::South, Bc::Wall { velocity: [0.0; 2] })
-        .with_side(Side::North, Bc::Wall { velocity: [0.0; 2] });
+        .with_side(Side::North, Bc::Wall { velocity: lid })
+}
+
+#[test]
+fn injection_source_adds_p0_times_volume_rate_each_step() {
+    // Closed box: Σδp grows by exactly p0·Q per step (mass source of the He–Luo continuity).
+    let c = walled_box(16, 0.8, [0.0; 2]);
     let mut lat: Lattice = Lattice::new(c).unwrap();
     let q = 2e-3;
     lat.add_source(&[(7, 7), (8, 8), (7, 8)], q).unwrap();
@@ -262,16 +253,7 @@ fn tau_sweep_is_stable_or_rejected_with_a_typed_error() {
     // Lid-driven cavity (lid 0.05, 32²) for τ from 0.51 to 2: each run either stays finite
     // and bounded by the lid speed (max |u| ≤ 1.5 U) or stops with LbmError::NonFinite.
     for tau in [0.51, 0.52, 0.55, 0.6, 0.8, 1.0, 1.5, 2.0] {
-        let c = Config::new(32, 32, tau)
-            .with_side(Side::West, Bc::Wall { velocity: [0.0; 2] })
-            .with_side(Side::East, Bc::Wall { velocity: [0.0; 2] })
-            .with_side(Side::South, Bc::Wall { velocity: [0.0; 2] })
-            .with_side(
-                Side::North,
-                Bc::Wall {
-                    velocity: [0.05, 0.0],
-                },
-            );
+        let c = walled_box(32, tau, [0.05, 0.0]);
         let mut lat: Lattice = Lattice::new(c).unwrap();
         match lat.run(3000) {
             Ok(()) => {
@@ -295,16 +277,7 @@ fn tau_sweep_is_stable_or_rejected_with_a_typed_error() {
 fn divergence_is_reported_with_cell_and_step() {
     // τ → ½ with a lid at Ma ≈ 0.7: BGK diverges; the first non-finite step is reported
     // with a cell that really holds a non-finite value, and earlier steps were finite.
-    let c = Config::new(48, 48, 0.5001)
-        .with_side(Side::West, Bc::Wall { velocity: [0.0; 2] })
-        .with_side(Side::East, Bc::Wall { velocity: [0.0; 2] })
-        .with_side(Side::South, Bc::Wall { velocity: [0.0; 2] })
-        .with_side(
-            Side::North,
-            Bc::Wall {
-                velocity: [0.4, 0.0],
-            },
-        );
+    let c = walled_box(48, 0.5001, [0.4, 0.0]);
     let mut lat: Lattice = Lattice::new(c).unwrap();
     let mut got = None;
     for _ in 0..20_000 {
