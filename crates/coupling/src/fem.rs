@@ -527,14 +527,8 @@ impl<L: CohesiveLaw> FemSolid<L> {
             // F = F0 − K du
             force.clone_from(&f0);
             for (e, tri) in r.conn.iter().enumerate() {
-                let ue = [
-                    du[tri[0]][0],
-                    du[tri[0]][1],
-                    du[tri[1]][0],
-                    du[tri[1]][1],
-                    du[tri[2]][0],
-                    du[tri[2]][1],
-                ];
+                let ue =
+                    hydrofrac_fem::element::displacements(du.as_flattened(), tri.map(|n| n as u32));
                 let g = &r.grad[e];
                 let sig = hydrofrac_fem::element::stress(
                     d,
