@@ -403,6 +403,7 @@ impl KgdScene {
         })?;
         let solid = FemSolid::new(model, well_node, spec.numerics.step_refresh)?;
         // lockstep: the prediction covers one step, exact for the bulk with 2 rings
+        let solid = solid.with_prediction_limiter(spec.numerics.prediction_limiter);
         let solid = if spec.numerics.lockstep {
             solid.with_prediction_depth(2).with_rekicked_loads()
         } else {

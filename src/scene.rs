@@ -154,6 +154,10 @@ pub struct NumericsSpec {
     /// the facet pressure as load (needs `pressure_stabilisation` > 0). Default `false`: station
     /// cells do not yet keep the coupled scenes stable (docs/validation/scenes.md).
     pub station_cells: bool,
+    /// `true` (default): the solid's predicted crack gaps may not shrink below half the current
+    /// ones (`FemSolid::with_prediction_limiter`); `false`: the prediction is used as it is
+    /// (needed with `station_cells`, docs/validation/scenes.md).
+    pub prediction_limiter: bool,
     /// Far-field edges (`left`, `right`, `top`, `bottom`): `false` (default) = fixed (clamped);
     /// `true` = absorbing Lysmer–Kuhlemeyer dashpots (free edges; the initial static solve of the
     /// pre-pressurised well still uses clamped edges), so waves radiated by breakdown and the
@@ -177,6 +181,7 @@ impl Default for NumericsSpec {
             pressure_stabilisation: 1.0,
             fourth_difference_stabilisation: false,
             station_cells: false,
+            prediction_limiter: true,
             absorbing_boundary: false,
         }
     }

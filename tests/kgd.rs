@@ -231,3 +231,32 @@ fn absorbing_edges_leave_the_early_well_response_unchanged() {
         );
     }
 }
+
+/// Station-centred fluid cells (lumped nodal loads, no pressure mode invisible to the solid)
+/// need no pressure stabilisation: with the prediction limiter off (the lockstep prediction is
+/// the solid's own next step) scene A runs through breakdown and crack growth, and the fluid
+/// balance holds to round-off. (Measured to T = 4 s in docs/validation/scenes.md.)
+#[test]
+fn station_cells_run_past_breakdown_without_stabilisation() {
+    let mut s = scene_a();
+    s.numerics.station_cells = true;
+    s.numerics.pressure_stabilisation = 0.0;
+    s.numerics.prediction_limiter = false;
+    s.run.end_time = 0.1;
+    s.run.outputs = 2;
+    let mut scene = KgdScene::new(&s).unwrap();
+    scene.run(|_| {}).unwrap();
+    let last = scene.history.last().unwrap();
+    assert!(
+        last.cohesives > 4,
+        "the crack grew: {} cohesives",
+        last.cohesives
+    );
+    let worst = scene
+        .history
+        .iter()
+        .map(|h| h.balance.abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "fluid balance {worst:e}");
+    assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
+}

@@ -97,6 +97,8 @@ pub struct FemSolid<L: CohesiveLaw> {
     fe_before: Vec<f64>,
     /// Rekicked loads (lockstep): each new load set acts over the whole coming step.
     rekick: bool,
+    /// Whether the predicted gaps are limited (see [`FemSolid::with_prediction_limiter`]).
+    limiter: bool,
 }
 
 /// The elements within `depth` element rings of the crack-face nodes, for the free-motion
@@ -143,6 +145,7 @@ impl<L: CohesiveLaw> FemSolid<L> {
             held: None,
             fe_before: vec![],
             rekick: false,
+            limiter: true,
         };
         s.refresh_cache();
         Ok(s)
@@ -243,6 +246,16 @@ impl<L: CohesiveLaw> FemSolid<L> {
             self.model.rekick_load_change(&self.fe_before, self.dt)?;
         }
         Ok(())
+    }
+
+    /// Whether a predicted gap may shrink below half the current one (default `true`: it may
+    /// not; the predicted faces are moved apart symmetrically). The limiter protects a free
+    /// prediction that knows nothing of the fluid holding the faces apart (subcycled solids);
+    /// in lockstep with rekicked loads the prediction is the solid's own next step, and the
+    /// limiter only makes the fluid's volumes disagree with the solid's where it acts.
+    pub fn with_prediction_limiter(mut self, on: bool) -> Self {
+        self.limiter = on;
+        self
     }
 
     /// The wrapped model.
@@ -634,7 +647,7 @@ impl<L: CohesiveLaw> FemSolid<L> {
             };
             let mut upper = self.face(&self.cache.upper, predict, ring_u.as_deref());
             let mut lower = self.face(&self.cache.lower, predict, ring_u.as_deref());
-            if predict.is_some() {
+            if predict.is_some() && self.limiter {
                 // limiter: a predicted gap may not shrink below half the current one (a free
                 // prediction knows nothing of the fluid holding the faces apart; without the
                 // limiter a fast closing transient could close a wet cell in the prediction)

@@ -52,6 +52,8 @@ pub struct LubricationFluid {
     station_cells: bool,
     normals: Vec<[f64; 2]>,
     tributary: Vec<f64>,
+    /// Arc lengths of the stations (the station cells' nodes).
+    nodes: Vec<f64>,
     shared: Vec<bool>,
     solver: Option<LubricationSolver>,
     crack: usize,
@@ -89,6 +91,7 @@ impl LubricationFluid {
             station_cells: false,
             normals: vec![],
             tributary: vec![],
+            nodes: vec![],
             shared: vec![],
             solver: None,
             crack: 0,
@@ -127,8 +130,9 @@ impl LubricationFluid {
     /// unknowns then sit where the solid's displacements are: no pressure mode is invisible to
     /// the solid (with segment cells and the FEM's half-and-half facet loads the cell
     /// checkerboard is, and needs [`LubricationFluid::with_pressure_stabilisation`]). The well
-    /// is the well station's cell ([`Well::Cell`]). Transmissivity between two cells: the
-    /// cubic law of each half cell at its station's aperture, in series.
+    /// is the well station's cell ([`Well::Cell`]). Transmissivity between two cells: the exact
+    /// cubic law of the opening varying linearly between their stations
+    /// (`Apertures::Nodal`).
     pub fn with_station_cells(mut self, on: bool) -> Self {
         self.station_cells = on;
         self
@@ -254,6 +258,7 @@ impl FluidModel for LubricationFluid {
             (false, None) => Well::None,
         };
         // the path's cell boundaries: the stations, or the segment midpoints (station cells)
+        self.nodes.clone_from(&s);
         let s = if self.station_cells {
             let mut b = Vec::with_capacity(m + 1);
             b.push(s[0]);
@@ -297,7 +302,7 @@ impl FluidModel for LubricationFluid {
                 let mut sv = LubricationSolver::new(cfg)?;
                 if let Some(p) = self.pending_fill.take() {
                     let g = if self.station_cells {
-                        Geometry::cells(&self.apertures)
+                        Geometry::nodal(&self.apertures, &self.nodes)
                     } else {
                         Geometry::stations(&self.apertures)
                     };
@@ -330,7 +335,7 @@ impl FluidModel for LubricationFluid {
             });
         };
         let g = if self.station_cells {
-            Geometry::cells(&self.apertures)
+            Geometry::nodal(&self.apertures, &self.nodes)
         } else {
             Geometry::stations(&self.apertures)
         };

@@ -125,6 +125,18 @@ pub enum Apertures<'a> {
     Stations(&'a [f64]),
     /// One opening per cell (m); constant along each cell. Negative values count as closed.
     Cells(&'a [f64]),
+    /// One opening per cell, at a node inside the cell (arc length `nodes[i]` ∈ [station i,
+    /// station i+1]), varying linearly between neighbouring nodes: the dual cells of a solid's
+    /// face stations. Cell volume `apertures[i]` × cell length (lumped, like a lumped-mass
+    /// solid's nodal load); face resistance the exact ∫12μ/w³ of the linear profile between the
+    /// two nodes (split at the face), so a tip face whose node is closed carries nothing.
+    /// Negative values count as closed.
+    Nodal {
+        /// Opening at each cell's node (m).
+        apertures: &'a [f64],
+        /// Arc length of each cell's node (m).
+        nodes: &'a [f64],
+    },
 }
 
 /// The solid's geometry for one fluid step.
@@ -155,6 +167,16 @@ impl<'a> Geometry<'a> {
     pub fn cells(w: &'a [f64]) -> Self {
         Self {
             apertures: Apertures::Cells(w),
+            compliance: None,
+        }
+    }
+    /// Per-cell apertures at nodes inside the cells ([`Apertures::Nodal`]), no compliance.
+    pub fn nodal(w: &'a [f64], nodes: &'a [f64]) -> Self {
+        Self {
+            apertures: Apertures::Nodal {
+                apertures: w,
+                nodes,
+            },
             compliance: None,
         }
     }
@@ -629,6 +651,56 @@ impl LubricationSolver {
                 self.w_st[n] = self.w_cell[n - 1];
                 for j in 1..n {
                     self.w_st[j] = 0.5 * (self.w_cell[j - 1] + self.w_cell[j]);
+                }
+            }
+            Apertures::Nodal {
+                apertures: w,
+                nodes,
+            } => {
+                check("apertures", w, n)?;
+                check("nodes", nodes, n)?;
+                let st = &self.cfg.stations;
+                for (i, &x) in nodes.iter().enumerate() {
+                    if x < st[i] || x > st[i + 1] {
+                        return Err(LubricationError::BadGeometry {
+                            field: "nodes (must lie in their cell)",
+                            index: i,
+                            value: x,
+                        });
+                    }
+                }
+                // a pressure boundary needs a face of non-zero length to its node
+                let on_start = matches!(self.cfg.start, Boundary::Pressure(_)) && nodes[0] == st[0];
+                let on_end = matches!(self.cfg.end, Boundary::Pressure(_)) && nodes[n - 1] == st[n];
+                if on_start || on_end {
+                    let i = if on_start { 0 } else { n - 1 };
+                    return Err(LubricationError::BadGeometry {
+                        field: "nodes (not on a path end with a pressure boundary)",
+                        index: i,
+                        value: nodes[i],
+                    });
+                }
+                for i in 0..n {
+                    let m = w[i].max(0.0);
+                    self.w_cell[i] = m;
+                    self.volume[i] = self.len[i] * m;
+                }
+                // the opening at each station: linear between the two nodes around it
+                self.w_st[0] = self.w_cell[0];
+                self.w_st[n] = self.w_cell[n - 1];
+                for j in 1..n {
+                    let (xa, xb) = (nodes[j - 1], nodes[j]);
+                    let (a, b) = (self.w_cell[j - 1], self.w_cell[j]);
+                    self.w_st[j] = if xb > xa {
+                        a + (b - a) * (st[j] - xa) / (xb - xa)
+                    } else {
+                        0.5 * (a + b)
+                    };
+                }
+                for i in 0..n {
+                    let m = self.w_cell[i];
+                    half_lo[i] = inverse_cube_integral(nodes[i] - st[i], self.w_st[i], m);
+                    half_hi[i] = inverse_cube_integral(st[i + 1] - nodes[i], m, self.w_st[i + 1]);
                 }
             }
         }

@@ -268,3 +268,64 @@ fn tip_lag_equals_zero_lag_when_the_floor_is_never_reached() {
     assert!(void.iter().all(|v| *v == 0.0));
     assert!(!tl.cell_states().contains(&CellState::Lag));
 }
+
+#[test]
+fn nodal_apertures_give_the_exact_resistance_of_the_linear_profile_between_nodes() {
+    // Apertures::Nodal (the dual cells of a solid's face stations): the opening is linear
+    // between neighbouring nodes, placed off-centre in their cells (30 % of the cell), and
+    // constant from a path end to its end node. Steady flow between two prescribed pressures
+    // must then carry exactly q = Δp / ∫12μ/w³ of that profile (Simpson, 400 intervals per
+    // piece, converged to 1e-12 for these smooth pieces), at every face, to 1e-10.
+    let mu = 0.5;
+    let f = Fluid::new(mu, GLYCEROL_COMPRESSIBILITY, 0.0).unwrap();
+    let len = 0.3;
+    let w0 = 2e-4;
+    let wfun = |x: f64| w0 * (1.0 + 0.5 * (std::f64::consts::PI * x / len).sin());
+    let n = 48;
+    let st = uniform(n, 0.0, len);
+    let nodes: Vec<f64> = (0..n).map(|i| st[i] + 0.3 * (st[i + 1] - st[i])).collect();
+    let w: Vec<f64> = nodes.iter().map(|&x| wfun(x)).collect();
+    let mut cfg = LubricationConfig::new(st.clone(), f, Well::None);
+    let (p_in, p_out) = (2.0e5, 0.5e5);
+    cfg.start = Boundary::Pressure(p_in);
+    cfg.end = Boundary::Pressure(p_out);
+    let mut s = LubricationSolver::new(cfg).unwrap();
+    s.fill(&Geometry::nodal(&w, &nodes), p_out).unwrap();
+    for _ in 0..3 {
+        s.step(1e9, 0.0, &Geometry::nodal(&w, &nodes)).unwrap();
+    }
+    let lin = |a: f64, b: f64, x0: f64, x1: f64| {
+        simpson(
+            |x| 12.0 * mu / (a + (b - a) * (x - x0) / (x1 - x0)).powi(3),
+            x0,
+            x1,
+            400,
+        )
+    };
+    let mut r = 12.0 * mu * (nodes[0] - st[0]) / w[0].powi(3)
+        + 12.0 * mu * (st[n] - nodes[n - 1]) / w[n - 1].powi(3);
+    for k in 0..n - 1 {
+        r += lin(w[k], w[k + 1], nodes[k], nodes[k + 1]);
+    }
+    let q_ref = (p_in - p_out) / r;
+    for qj in s.station_fluxes() {
+        assert!((qj - q_ref).abs() < 1e-10 * q_ref, "{qj} vs {q_ref}");
+    }
+    // the volume is lumped: w at the node × cell length
+    let v: f64 = s.cell_volumes().iter().sum();
+    let v_ref: f64 = (0..n).map(|i| w[i] * (st[i + 1] - st[i])).sum();
+    assert!((v - v_ref).abs() < 1e-14 * v_ref);
+    // a node outside its cell, or on a pressure end, is a typed error
+    let mut bad = nodes.clone();
+    bad[3] = st[5];
+    assert!(matches!(
+        s.step(1.0, 0.0, &Geometry::nodal(&w, &bad)),
+        Err(LubricationError::BadGeometry { index: 3, .. })
+    ));
+    bad.clone_from(&nodes);
+    bad[0] = 0.0;
+    assert!(matches!(
+        s.step(1.0, 0.0, &Geometry::nodal(&w, &bad)),
+        Err(LubricationError::BadGeometry { index: 0, .. })
+    ));
+}
