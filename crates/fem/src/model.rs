@@ -832,21 +832,24 @@ impl<L: CohesiveLaw> Model<L> {
         }
         let h = 0.5 * dt;
         let denom = 1.0 + h * self.mass_damping;
-        let mut skip = vec![false; n / 2];
-        for &(a, _) in &self.absorb {
-            skip[a as usize] = true;
-        }
+        let mut absorbing: Vec<usize> = self.absorb.iter().map(|&(a, _)| a as usize).collect();
+        absorbing.sort_unstable();
         let mut dk = 0.0;
         for i in 0..n {
-            if self.cons[i] != Constraint::Free || skip[i / 2] {
+            let df = self.f_ext[i] - f_before[i];
+            // only the loaded dofs change (the crack faces): the rest is a no-op
+            if df == 0.0
+                || self.cons[i] != Constraint::Free
+                || absorbing.binary_search(&(i / 2)).is_ok()
+            {
                 continue;
             }
             let m = self.mass[i / 2];
             let v0 = self.v[i];
-            self.v[i] = v0 + h * (self.f_ext[i] - f_before[i]) / (m * denom);
+            self.v[i] = v0 + h * df / (m * denom);
             dk += 0.5 * m * (self.v[i] * self.v[i] - v0 * v0);
             if let Some(g) = self.g_prev.get_mut(i) {
-                *g += self.f_ext[i] - f_before[i];
+                *g += df;
             }
         }
         let e = &mut self.energies;
