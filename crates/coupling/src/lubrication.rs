@@ -166,6 +166,16 @@ impl LubricationFluid {
     }
 }
 
+/// The openings of the last geometry update as the solver reads them: at the stations, or at
+/// the station cells' nodes.
+fn geometry<'a>(station_cells: bool, apertures: &'a [f64], nodes: &'a [f64]) -> Geometry<'a> {
+    if station_cells {
+        Geometry::nodal(apertures, nodes)
+    } else {
+        Geometry::stations(apertures)
+    }
+}
+
 impl FluidModel for LubricationFluid {
     type Error = LubricationAdapterError;
 
@@ -301,12 +311,10 @@ impl FluidModel for LubricationFluid {
                 };
                 let mut sv = LubricationSolver::new(cfg)?;
                 if let Some(p) = self.pending_fill.take() {
-                    let g = if self.station_cells {
-                        Geometry::nodal(&self.apertures, &self.nodes)
-                    } else {
-                        Geometry::stations(&self.apertures)
-                    };
-                    sv.fill(&g, p)?;
+                    sv.fill(
+                        &geometry(self.station_cells, &self.apertures, &self.nodes),
+                        p,
+                    )?;
                 }
                 self.solver = Some(sv);
             }
@@ -334,11 +342,7 @@ impl FluidModel for LubricationFluid {
                 reason: "advance before update_geometry",
             });
         };
-        let g = if self.station_cells {
-            Geometry::nodal(&self.apertures, &self.nodes)
-        } else {
-            Geometry::stations(&self.apertures)
-        };
+        let g = geometry(self.station_cells, &self.apertures, &self.nodes);
         let g = if self.compliance.is_empty() {
             g
         } else {
