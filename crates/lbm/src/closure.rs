@@ -38,26 +38,40 @@ use crate::lattice::{SolidOperator, SolidShare, collide_general};
 /// x-odd populations (f_α − f_{Rα})/2 for the three directions with e_x = +1 obey a linear
 /// system of 3n unknowns (n rows; u_y = 0 and δp uniform, the quadratic terms of the
 /// equilibrium are even in e_x and drop out), assembled by applying the kernel's own
-/// collision (`collide_general`) to unit vectors and solved densely. Q(k) falls
+/// collision (`collide_general`, under the gap collision below) to unit vectors and solved densely. Q(k) falls
 /// monotonically with k; k is found by a bracketed secant (Illinois) iteration to
 /// |Q/Q_target − 1| < 1e-12 (in ln(1 + k) for k > 0).
 ///
-/// **Sign.** Where the lattice over-predicts the flux (sub-cell and 1–3 cell gaps, and BGK
-/// walls at τ ≳ 0.8) k > 0. Where it *under*-predicts (BGK walls at τ = 0.6 sit ~0.1 cell
-/// too far in: −10 % at 3 cells) k < 0: the lattice's own wall friction is too large and the
-/// closure gives some back. A negative k must stay within −¼ λ, λ = −ln ρ(M) the decay rate
-/// per step of the slowest x-invariant mode of the gap without drag (λ capped at 1), so
-/// that mode keeps most of its damping; a gap that would need more gets **no** drag (k = 0,
-/// its [`ClosedGap::flux_ratio`] shows the lattice's error). That is the case of gaps of
-/// about one cell centred on a cell row at τ = 0.6 (Q/Q_cl = 0.14–0.35: a one-cell BGK
-/// channel at τ = 0.6 is far too tight), which no stable drag can open; anti-drags at
-/// −½ λ made such tapers diverge.
+/// **Gap collision.** By default ([`GapClosure::gap_trt_magic`] = `Some(3/16)`) the cells of
+/// every closed gap collide with TRT, τ⁺ = τ (the viscosity is unchanged) and
+/// τ⁻ = ½ + Λ/(τ − ½), whatever the lattice's own [`crate::Collision`]; the rest of the
+/// lattice keeps it. The reason is the sign of the error the drag has to remove: with BGK
+/// the half-way bounce-back wall sits at a τ-dependent place, too far into the fluid at
+/// τ = 0.6, so one-cell gaps are too *tight* (a partial cell holding both faces of a slot:
+/// Q/Q_cl = 0.57; a one-cell pure-fluid channel 0.08), and opening them needs an anti-drag
+/// k < 0 beyond what is stable. With TRT and Λ = 3/16 the wall is mid-link at every τ, so
+/// every under-resolved gap is too *permeable* (the same two gaps: 6.8 and 1.5 at τ = 0.6,
+/// 6.7 and 1.5 at τ = 1) and a positive drag closes it. The column model below uses the same
+/// per-cell collision, so the calibration stays exact. `None` keeps the lattice's collision
+/// in the gaps (the closure of earlier versions; BGK at τ = 0.6 then leaves row-centred
+/// one-cell gaps unclosed).
+///
+/// **Sign.** Under the gap collision the flux is over-predicted in sub-cell and 1–6 cell
+/// gaps, so k > 0 there. Where it is *under*-predicted (possible near `off_above`, where the
+/// target blends to the lattice's own flux, or with `gap_trt_magic = None` and BGK walls at
+/// τ = 0.6, which sit ~0.1 cell too far in: −10 % at 3 cells) k < 0: the collision's own
+/// wall friction is too large and the closure gives some back. A negative k must stay
+/// within −¼ λ, λ = −ln ρ(M) the decay rate per step of the slowest x-invariant mode of the
+/// gap without drag (λ capped at 1), so that mode keeps most of its damping; a gap that
+/// would need more gets **no** drag (k = 0, its [`ClosedGap::flux_ratio`] shows the
+/// remaining error); anti-drags at −½ λ made tapers diverge.
 ///
 /// **Continuity.** Full matching below [`GapClosure::full_below`]; between it and
 /// [`GapClosure::off_above`] the target flux blends linearly from the cubic law to the
-/// lattice's own flux, so k falls continuously to 0 and a gap that widens past the threshold
-/// does not see a jump. Wider gaps are left alone (the PSM wall offset of ≤ 0.07 cell is then
-/// ≤ 3 % of the flux).
+/// lattice's own flux (its own collision, no drag), so a gap that widens past the threshold,
+/// where its cells return to the lattice's collision, does not see a jump in flux (measured
+/// on uniform slots: ≤ 0.1 % at w = 7.99). Wider gaps are left alone (the PSM wall offset of
+/// ≤ 0.07 cell is then ≤ 3 % of the flux).
 ///
 /// Calibrated for pressure-driven flow between resting walls; wall motion enters only through
 /// v̄. The closure is recomputed for the columns whose cells [`crate::Lattice::update_object`]
@@ -81,6 +95,24 @@ use crate::lattice::{SolidOperator, SolidShare, collide_general};
 /// lat.run(3000).unwrap();
 /// let q = lat.flux_through_column_face(0);
 /// assert!((q / (g * w * w * w / (12.0 * nu)) - 1.0).abs() < 1e-6);
+///
+/// // half a cell inside one partial cell at τ = 0.6: BGK makes it too tight (0.57), the
+/// // closure's TRT gap collision too permeable, and the drag closes it
+/// let (tau, a, w) = (0.6, 3.25, 0.5);
+/// let nu = lattice_viscosity(tau).unwrap();
+/// let mut cfg = Config::new(1, 8, tau);
+/// cfg.pressure_drop_x = g;
+/// cfg.gap_closure = Some(GapClosure::default());
+/// let mut lat: Lattice = Lattice::new(cfg).unwrap();
+/// lat.set_objects(vec![
+///     SolidObject::rectangle(-1.0, -1.0, 2.0, a, [0.0; 2]).unwrap(),
+///     SolidObject::rectangle(-1.0, a + w, 2.0, 9.0, [0.0; 2]).unwrap(),
+/// ]).unwrap();
+/// let gap = lat.closed_gaps()[0];
+/// assert!(gap.open_flux_ratio < 0.6 && gap.gap_open_flux_ratio > 6.0 && gap.drag > 0.0);
+/// lat.run(3000).unwrap();
+/// let q = lat.flux_through_column_face(0);
+/// assert!((q / (g * w * w * w / (12.0 * nu)) - 1.0).abs() < 1e-6);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GapClosure {
@@ -89,24 +121,47 @@ pub struct GapClosure {
     /// Gaps with w ≥ `off_above` get no drag (≥ `full_below`); in between the target flux
     /// blends linearly from the cubic law to the lattice's own.
     pub off_above: f64,
+    /// Collision in the cells of the closed gaps: `Some(Λ)` (default [`GAP_TRT_MAGIC`] = 3/16) runs them
+    /// with TRT, τ⁺ = τ (same viscosity) and τ⁻ = ½ + Λ/(τ − ½), whatever the lattice's
+    /// [`crate::Collision`]; `None` keeps the lattice's own collision there. See
+    /// "Gap collision" above for why (BGK gaps at τ = 0.6 are too tight to be closed).
+    pub gap_trt_magic: Option<f64>,
 }
 
+/// Default magic parameter of the gap collision: Λ = 3/16 puts half-way bounce-back walls
+/// mid-link for Poiseuille flow at every τ.
+pub const GAP_TRT_MAGIC: f64 = 3.0 / 16.0;
+
 impl Default for GapClosure {
-    /// Full matching below 6 cells, off above 8.
+    /// Full matching below 6 cells, off above 8, TRT with Λ = 3/16 in the gaps.
     fn default() -> Self {
         GapClosure {
             full_below: 6.0,
             off_above: 8.0,
+            gap_trt_magic: Some(GAP_TRT_MAGIC),
         }
     }
 }
 
 impl GapClosure {
-    /// A closure with the given thresholds; errors unless 0 < `full_below` ≤ `off_above` < ∞.
+    /// A closure with the given thresholds and the default gap collision (TRT, Λ = 3/16);
+    /// errors unless 0 < `full_below` ≤ `off_above` < ∞.
     pub fn new(full_below: f64, off_above: f64) -> Result<Self, LbmError> {
         let g = GapClosure {
             full_below,
             off_above,
+            ..GapClosure::default()
+        };
+        g.validate()?;
+        Ok(g)
+    }
+
+    /// The same closure with the gap collision `magic` (`Some(Λ)`: TRT with magic Λ > 0 in
+    /// the gaps; `None`: the lattice's own collision); errors unless Λ is finite and > 0.
+    pub fn with_gap_trt_magic(self, magic: Option<f64>) -> Result<Self, LbmError> {
+        let g = GapClosure {
+            gap_trt_magic: magic,
+            ..self
         };
         g.validate()?;
         Ok(g)
@@ -125,6 +180,15 @@ impl GapClosure {
                 name: "gap_closure.off_above",
                 value: self.off_above,
                 reason: "must be finite and >= full_below",
+            });
+        }
+        if let Some(m) = self.gap_trt_magic
+            && !(m.is_finite() && m > 0.0)
+        {
+            return Err(LbmError::InvalidParameter {
+                name: "gap_closure.gap_trt_magic",
+                value: m,
+                reason: "TRT magic parameter must be finite and > 0",
             });
         }
         Ok(())
@@ -153,11 +217,17 @@ pub struct ClosedGap {
     pub y1: usize,
     /// Aperture w = Σ (1 − ε) over the gap's cells (cells).
     pub aperture: f64,
-    /// Drag coefficient k applied to each of its cells (0: none needed).
+    /// Drag coefficient k applied to each of its cells (0: none; the cells still take the gap
+    /// collision).
     pub drag: f64,
-    /// Flux of the x-invariant slot of this cross-section without drag, over the cubic law.
+    /// Flux of the x-invariant slot of this cross-section without the closure (the lattice's
+    /// own collision, no drag), over the cubic law.
     pub open_flux_ratio: f64,
-    /// The same with the drag k (1 to 1e-12 below `full_below` where a drag helps).
+    /// The same under the gap collision ([`GapClosure::gap_trt_magic`]) without drag (equal
+    /// to `open_flux_ratio` where the gap keeps the lattice's collision).
+    pub gap_open_flux_ratio: f64,
+    /// The same with the gap collision and the drag k: what the gap's cells carry (1 to
+    /// 1e-12 below `full_below` where a drag within its bounds reaches the cubic law).
     pub flux_ratio: f64,
 }
 
@@ -168,7 +238,7 @@ pub(crate) struct ColumnRow {
 }
 
 /// The collision parameters the column model shares with the kernel.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 pub(crate) struct Params {
     pub(crate) omega: f64,
     pub(crate) omega_m: f64,
@@ -364,23 +434,29 @@ const ANTI_DRAG: f64 = 0.25;
 /// Largest drag tried (the flux of a gap of 1e-4 cell needs ~1e8).
 const K_MAX: f64 = 1e14;
 
-/// Calibrates the drag of a gap with rows `rows` and aperture `w` = Σ (1 − ε) over them:
-/// returns (k, Q(0)/Q_cl, Q(k)/Q_cl).
+/// Calibrates the drag of a gap with rows `rows` and aperture `w` = Σ (1 − ε) over them,
+/// the lattice's collision `p`, the gap's collision `pg`: returns (k, Q_p(0)/Q_cl,
+/// Q_pg(0)/Q_cl, Q_pg(k)/Q_cl). The blend target between `full_below` and `off_above` is
+/// taken towards the lattice's own flux Q_p(0), which the column has once it leaves the
+/// closure, so the flux stays continuous when the collision switches back.
 pub(crate) fn calibrate(
     rows: &[ColumnRow],
     w: f64,
     p: Params,
+    pg: Params,
     nu: f64,
     cl: &GapClosure,
-) -> (f64, f64, f64) {
-    let model = ColumnModel { rows, p };
+) -> (f64, f64, f64, f64) {
+    let native = ColumnModel { rows, p };
+    let model = ColumnModel { rows, p: pg };
     let qcl = w * w * w / (12.0 * nu);
-    let q0 = model.flux(0.0);
+    let q_native = native.flux(0.0);
+    let q0 = if pg == p { q_native } else { model.flux(0.0) };
     let r = cl.blend(w);
-    let target = qcl + (1.0 - r) * (q0 - qcl);
+    let target = qcl + (1.0 - r) * (q_native - qcl);
     let k = drag_coefficient(&model, q0, target, nu, w);
     let q = if k == 0.0 { q0 } else { model.flux(k) };
-    (k, q0 / qcl, q / qcl)
+    (k, q_native / qcl, q0 / qcl, q / qcl)
 }
 
 /// Drag coefficient k that brings the flux Q(0) = `q0` of the gap to `target` (0: none).

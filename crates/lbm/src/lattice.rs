@@ -1,6 +1,6 @@
 //! The lattice: storage, boundary conditions, partially saturated cells and the fused kernel.
 
-pub use crate::closure::{ClosedGap, GapClosure};
+pub use crate::closure::{ClosedGap, GAP_TRT_MAGIC, GapClosure};
 use crate::d2q9::{E, OPP, P0, W, dir_of, feq};
 use crate::error::LbmError;
 use crate::geometry::SolidObject;
@@ -219,6 +219,10 @@ pub(crate) struct DragCell {
     pub(crate) v: [f64; 2],
     /// (object, edge) of the lower and upper wall; object NONE where unknown.
     pub(crate) walls: [(u32, u32); 2],
+    /// Odd-moment relaxation rate ω⁻ of the cell's collision (the gap collision).
+    pub(crate) omega_m: f64,
+    /// Whether the cell collides with TRT (else BGK at ω = 1/τ).
+    pub(crate) trt: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -1035,6 +1039,16 @@ impl<T: Real> Lattice<T> {
             trt: matches!(self.cfg.collision, Collision::Trt { .. }),
             op: self.cfg.operator,
         };
+        // the collision of the gaps' cells (TRT with the closure's magic, or the lattice's)
+        let gap_params = match cl.gap_trt_magic {
+            Some(m) => crate::closure::Params {
+                omega_m: 1.0 / (0.5 + m / (self.cfg.tau - 0.5)),
+                trt: true,
+                ..params
+            },
+            None => params,
+        };
+        let gap_collision_differs = gap_params != params;
         let nu = (self.cfg.tau - 0.5) / 3.0;
         let mut rows = Vec::new();
         let in_cols = |x: usize| cols.binary_search(&x).is_ok();
@@ -1079,7 +1093,8 @@ impl<T: Real> Lattice<T> {
                             .collect(),
                     })
                     .collect();
-                let (k, r0, r1) = crate::closure::calibrate(&crow, w, params, nu, &cl);
+                let (k, r0, rg, r1) =
+                    crate::closure::calibrate(&crow, w, params, gap_params, nu, &cl);
                 new_gaps.push(ClosedGap {
                     x,
                     y0,
@@ -1087,9 +1102,10 @@ impl<T: Real> Lattice<T> {
                     aperture: w,
                     drag: k,
                     open_flux_ratio: r0,
+                    gap_open_flux_ratio: rg,
                     flux_ratio: r1,
                 });
-                if k == 0.0 {
+                if k == 0.0 && !gap_collision_differs {
                     continue;
                 }
                 // the two walls: owners of the solid cells below and above, nearest edges
@@ -1111,6 +1127,8 @@ impl<T: Real> Lattice<T> {
                     k,
                     v: [0.5 * (vl[0] + vh[0]), 0.5 * (vl[1] + vh[1])],
                     walls: [lo, hi],
+                    omega_m: gap_params.omega_m,
+                    trt: gap_params.trt,
                 };
                 for yy in y0..y1 {
                     self.drag_cells.insert((yy * nx + x) as u32, d);
@@ -2220,10 +2238,12 @@ impl<T: Real> Ctx<'_, T> {
             &mut q,
             Some(&mut forces[l0..l0 + links.len()]),
         );
-        let drag = (gc.drag != NONE).then(|| {
+        let (drag, om_m, trt) = if gc.drag != NONE {
             let d = &drags[gc.drag as usize];
-            (d.k, d.v)
-        });
+            (Some((d.k, d.v)), d.omega_m, d.trt)
+        } else {
+            (None, self.omega_m, self.trt)
+        };
         let (mut post, u, react) = collide_general(
             &q,
             gc.eps,
@@ -2232,8 +2252,8 @@ impl<T: Real> Ctx<'_, T> {
             self.has_force,
             drag,
             self.omega,
-            self.omega_m,
-            self.trt,
+            om_m,
+            trt,
             self.op,
             &mut forces[gc.psm.0 as usize..gc.psm.1 as usize],
         );

@@ -47,10 +47,12 @@
 //! *derived*, not fitted: it is the value for which the x-invariant slot with that column's
 //! cross-section carries the cubic-law flux G w³/(12μ), found from the exact steady state of
 //! that slot under this very kernel (a 3n × 3n linear solve of the x-odd populations; see
-//! [`GapClosure`]). Calibrated on uniform slots only, it brings linear and parabolic tapers
-//! from 10 cells down to ¼ cell within 5 % of the cubic-law flux and wall load at τ = 0.6–1
-//! (`docs/validation/lbm.md`). k < 0 (bounded for stability) where the lattice
-//! under-predicts (BGK walls at τ = 0.6, −10 % at 3 cells).
+//! [`GapClosure`]). The gap cells collide with TRT (Λ = 3/16, same viscosity) whatever the
+//! lattice's collision, so that every under-resolved gap is too permeable and k > 0 closes it
+//! (BGK at τ = 0.6 makes one-cell gaps too *tight*, which no stable drag can open).
+//! Calibrated on uniform slots only, it brings linear and parabolic tapers from 10 cells
+//! down to ¼ cell, centred on a cell face or a cell row, within 5 % of the cubic-law flux
+//! and wall load at τ = 0.6–1 (`docs/validation/lbm.md`).
 //! [`Lattice::closed_gaps`] lists the gaps, their k and the flux ratios with and without it.
 //!
 //! ## Example: Poiseuille flow between two sub-cell PSM walls
@@ -104,8 +106,9 @@ pub mod units;
 pub use error::LbmError;
 pub use geometry::SolidObject;
 pub use lattice::{
-    Bc, CellState, ClosedGap, Collision, Config, Fields, GapClosure, GeometryUpdate, Lattice,
-    ObjectForce, Real, RunSummary, Side, SolidOperator, SolidShare, Weighting, kind, weight,
+    Bc, CellState, ClosedGap, Collision, Config, Fields, GAP_TRT_MAGIC, GapClosure, GeometryUpdate,
+    Lattice, ObjectForce, Real, RunSummary, Side, SolidOperator, SolidShare, Weighting, kind,
+    weight,
 };
 pub use units::{LimitReport, Limits, TimeStep, Units, Warning, check_limits};
 

@@ -17,10 +17,22 @@ const UNIFORM_G: f64 = 1e-6;
 /// x-invariant slot: walls at y = a and a + w in a 1-column periodic grid, pressure drop
 /// `UNIFORM_G` per cell, closure as given (not yet run).
 fn uniform_lattice(tau: f64, a: f64, w: f64, closure: Option<GapClosure>) -> Lattice {
+    uniform_lattice_with(tau, a, w, closure, Collision::Bgk)
+}
+
+/// The same with the lattice collision `collision`.
+fn uniform_lattice_with(
+    tau: f64,
+    a: f64,
+    w: f64,
+    closure: Option<GapClosure>,
+    collision: Collision,
+) -> Lattice {
     let ny = (a + w).ceil() as usize + 3;
     let mut cfg = Config::new(1, ny, tau);
     cfg.pressure_drop_x = UNIFORM_G;
     cfg.gap_closure = closure;
+    cfg.collision = collision;
     let mut lat: Lattice = Lattice::new(cfg).unwrap();
     lat.set_objects(slot_walls(a, a + w, ny, [0.0; 2], [0.0; 2]).into())
         .unwrap();
@@ -30,8 +42,19 @@ fn uniform_lattice(tau: f64, a: f64, w: f64, closure: Option<GapClosure>) -> Lat
 /// The uniform slot run to steady state. Returns (measured Q/Q_cl, the closure's record of
 /// the gap, set before running).
 fn uniform(tau: f64, a: f64, w: f64, closure: Option<GapClosure>) -> (f64, Option<ClosedGap>) {
+    uniform_with(tau, a, w, closure, Collision::Bgk)
+}
+
+/// The same with the lattice collision `collision`.
+fn uniform_with(
+    tau: f64,
+    a: f64,
+    w: f64,
+    closure: Option<GapClosure>,
+    collision: Collision,
+) -> (f64, Option<ClosedGap>) {
     let nu = (tau - 0.5) / 3.0;
-    let mut lat = uniform_lattice(tau, a, w, closure);
+    let mut lat = uniform_lattice_with(tau, a, w, closure, collision);
     let gap = lat.closed_gaps().first().copied();
     run_to_steady(&mut lat, 200, 1e-12, 2_000_000).unwrap();
     let q = lat.flux_through_column_face(0);
@@ -84,32 +107,75 @@ fn uniform_model_only(tau: f64, a: f64, w: f64) -> ClosedGap {
 }
 
 #[test]
+fn gap_collision_model_predicts_the_trt_lattice_flux() {
+    // The default closure runs the gaps' cells with TRT (Λ = 3/16) on a BGK lattice; its
+    // column model's drag-free flux under that collision (`gap_open_flux_ratio`) must be
+    // what a lattice running TRT everywhere carries, time-stepped to 1e-12 without the
+    // closure (in a uniform slot every active cell is a gap cell). Tolerance 1e-6 as above.
+    // Cases: the one-cell gaps BGK cannot close at τ = 0.6 and a 3-row gap.
+    let trt = Collision::Trt { magic: 3.0 / 16.0 };
+    for (tau, a, w) in [
+        (0.6, 2.25, 0.5),
+        (0.6, 2.5, 1.0),
+        (0.6, 2.3, 1.7),
+        (1.0, 2.25, 0.5),
+    ] {
+        let (measured, _) = uniform_with(tau, a, w, None, trt);
+        let gap = uniform_model_only(tau, a, w);
+        println!(
+            "tau {tau} a {a} w {w}: TRT lattice Q/Q_cl {measured:.7}, gap-collision model {:.7}",
+            gap.gap_open_flux_ratio
+        );
+        assert!((measured / gap.gap_open_flux_ratio - 1.0).abs() < 1e-6);
+    }
+}
+
+#[test]
 fn closure_gives_uniform_slots_the_cubic_law_flux() {
     // Calibration consistency: with the closure the uniform slot carries what the closure
     // predicts (1e-6, as above), and that is the cubic law (1e-9: the root-finder's 1e-13 on
-    // ln Q) wherever a drag within its bounds reaches it. Where it cannot (a one-cell gap at
-    // τ = 0.6 is too tight for any stable anti-drag) the closure must leave the cell alone.
+    // ln Q). With the default gap collision (TRT, Λ = 3/16) every one of the 18 slots is
+    // reached, the one-cell gaps at τ = 0.6 that BGK makes too tight (Q/Q_cl = 0.57, 0.08)
+    // included: under TRT they are too permeable and a positive drag closes them.
     for (tau, a, w) in uniform_cases() {
         let (measured, gap) = uniform(tau, a, w, Some(GapClosure::default()));
         let gap = gap.unwrap();
         println!(
-            "tau {tau} a {a} w {w}: closed Q/Q_cl {measured:.9} (model {:.9}), k = {:.4e}, unclosed {:.4}",
-            gap.flux_ratio, gap.drag, gap.open_flux_ratio
+            "tau {tau} a {a} w {w}: closed Q/Q_cl {measured:.9} (model {:.9}), k = {:.4e}, unclosed {:.4}, gap collision alone {:.4}",
+            gap.flux_ratio, gap.drag, gap.open_flux_ratio, gap.gap_open_flux_ratio
         );
         assert!((measured / gap.flux_ratio - 1.0).abs() < 1e-6);
-        if gap.drag != 0.0 {
-            assert!((gap.flux_ratio - 1.0).abs() < 1e-9, "{gap:?}");
-        } else {
-            assert_eq!(gap.flux_ratio, gap.open_flux_ratio);
-        }
+        assert!((gap.flux_ratio - 1.0).abs() < 1e-9, "{gap:?}");
+        assert!(
+            (measured - 1.0).abs() < 1e-6,
+            "tau {tau} a {a} w {w}: {measured}"
+        );
     }
-    // the over-permeable cases must all be fixed
-    for tau in [0.8, 1.0] {
-        for (a, w) in [(2.25, 0.5), (2.5, 1.0), (2.3, 1.7)] {
-            let (r, _) = uniform(tau, a, w, Some(GapClosure::default()));
-            assert!((r - 1.0).abs() < 1e-6, "tau {tau} a {a} w {w}: {r}");
-        }
-    }
+}
+
+#[test]
+fn bgk_gap_collision_cannot_open_a_tight_one_cell_gap() {
+    // Why the gap collision is TRT by default: keeping the lattice's BGK collision in the
+    // gaps (`gap_trt_magic: None`, the former closure), a partial cell holding both faces at
+    // τ = 0.6 carries 0.57 of the cubic law and needs an anti-drag beyond the stability bound
+    // (−¼ λ), so it is left alone (k = 0): the flux stays the lattice's own. At τ = 0.8 the
+    // same gap is too permeable and the drag closes it.
+    let bgk_gaps = GapClosure::default().with_gap_trt_magic(None).unwrap();
+    let (r, gap) = uniform(0.6, 2.25, 0.5, Some(bgk_gaps));
+    let gap = gap.unwrap();
+    println!(
+        "BGK gap collision, tau 0.6, w 0.5: Q/Q_cl {r:.4}, k {}",
+        gap.drag
+    );
+    assert_eq!(gap.drag, 0.0);
+    assert_eq!(gap.flux_ratio, gap.open_flux_ratio);
+    assert_eq!(gap.gap_open_flux_ratio, gap.open_flux_ratio);
+    assert!(
+        (r / gap.open_flux_ratio - 1.0).abs() < 1e-6 && r < 0.6,
+        "{r}"
+    );
+    let (r, gap) = uniform(0.8, 2.25, 0.5, Some(bgk_gaps));
+    assert!(gap.unwrap().drag > 0.0 && (r - 1.0).abs() < 1e-6, "{r}");
 }
 
 /// Length (cells) and inlet aperture of the tapered slots.
@@ -170,14 +236,19 @@ fn parabolic(w1: f64) -> impl Fn(f64) -> f64 {
     move |x: f64| w1 + (TAPER_W0 - w1) * (1.0 - x / l).powi(2)
 }
 
-/// Runs the closed taper `shape` (slot centred on a cell face) and asserts the issue's
-/// bounds: flux and upper-wall load within 5 % of the cubic-law integral Δp / ∫12μ/w³ dx
-/// and of ∫p dx.
-fn assert_closed_taper_follows_cubic_law(name: &str, shape: &dyn Fn(f64) -> f64, tau: f64) {
+/// Runs the closed taper `shape` (slot centred on a cell face, `yc_off` = 0, or on a cell
+/// row, ½) and asserts the bounds: flux and upper-wall load within 5 % of the
+/// cubic-law integral Δp / ∫12μ/w³ dx and of ∫p dx.
+fn assert_closed_taper_follows_cubic_law(
+    name: &str,
+    shape: &dyn Fn(f64) -> f64,
+    tau: f64,
+    yc_off: f64,
+) {
     let t = std::time::Instant::now();
-    let (q, f, steps) = taper(shape, tau, 0.0, Some(GapClosure::default()));
+    let (q, f, steps) = taper(shape, tau, yc_off, Some(GapClosure::default()));
     println!(
-        "closed {name} tau {tau}: Q/Q_cl = {q:.4}, F/F_cl = {f:.4} ({steps} steps, {:.2} s)",
+        "closed {name} +{yc_off} tau {tau}: Q/Q_cl = {q:.4}, F/F_cl = {f:.4} ({steps} steps, {:.2} s)",
         t.elapsed().as_secs_f64()
     );
     assert!((q - 1.0).abs() < 0.05, "{name} tau {tau}: flux ratio {q}");
@@ -193,7 +264,7 @@ fn tapered_slot_to_below_one_cell_follows_cubic_law_with_closure() {
     for tau in [0.6, 0.8, 1.0] {
         for w1 in [2.0, 0.25] {
             let name = format!("linear taper 10->{w1}");
-            assert_closed_taper_follows_cubic_law(&name, &linear(w1), tau);
+            assert_closed_taper_follows_cubic_law(&name, &linear(w1), tau, 0.0);
         }
     }
 }
@@ -203,8 +274,22 @@ fn parabolic_taper_follows_cubic_law_with_closure() {
     // Second validation shape: parabolic taper to one cell (unclosed Q/Q_cl = 1.85 at
     // τ = 0.6). Same 5 % bounds.
     for tau in [0.6, 0.8, 1.0] {
-        assert_closed_taper_follows_cubic_law("parabolic taper 10->1", &parabolic(1.0), tau);
+        assert_closed_taper_follows_cubic_law("parabolic taper 10->1", &parabolic(1.0), tau, 0.0);
     }
+}
+
+#[test]
+fn row_centred_tapers_at_tau_0_6_follow_cubic_law_with_closure() {
+    // The crack tip centred on a cell row at τ = 0.6: below one cell both faces share one
+    // partial cell, which a BGK lattice makes far too tight (unclosed Q/Q_cl = 0.30 / 0.50 /
+    // 0.66 for these three tapers; with drag alone on BGK gaps 0.29 / 0.47 / 0.57, since no
+    // stable anti-drag opens them). The default gap collision (TRT, Λ = 3/16, in the gap
+    // cells only; the lattice stays BGK) makes them too permeable instead, and the drag
+    // closes them. Same 5 % bounds, same cubic-law reference.
+    let tau = 0.6;
+    assert_closed_taper_follows_cubic_law("linear taper 10->0.5", &linear(0.5), tau, 0.5);
+    assert_closed_taper_follows_cubic_law("parabolic taper 10->1", &parabolic(1.0), tau, 0.5);
+    assert_closed_taper_follows_cubic_law("linear taper 10->0.25", &linear(0.25), tau, 0.5);
 }
 
 #[test]
@@ -348,9 +433,19 @@ fn bad_closure_settings_are_typed_errors() {
     let mut cfg = Config::new(4, 4, 0.8);
     cfg.gap_closure = Some(GapClosure {
         full_below: f64::NAN,
-        off_above: 8.0,
+        ..GapClosure::default()
     });
     assert!(Lattice::<f64>::new(cfg).is_err());
+    for m in [0.0, -0.1, f64::INFINITY, f64::NAN] {
+        assert!(matches!(
+            GapClosure::default().with_gap_trt_magic(Some(m)),
+            Err(LbmError::InvalidParameter {
+                name: "gap_closure.gap_trt_magic",
+                ..
+            })
+        ));
+    }
+    assert!(GapClosure::default().with_gap_trt_magic(None).is_ok());
 }
 
 #[test]
@@ -358,12 +453,11 @@ fn bad_closure_settings_are_typed_errors() {
 fn taper_table_with_and_without_closure() {
     // The table of docs/validation/lbm.md: linear and parabolic tapers, slot centred on a
     // cell face (yc + 0) or on a cell row (yc + ½: near the tip both faces share cells),
-    // τ = 0.6, 0.8, 1.0, unclosed and closed, with wall time. Asserted: the 5 % bounds for
-    // every closed case centred on a face, and for the row-centred ones at τ ≥ 0.8 (at
-    // τ = 0.6 a one-cell gap centred on a row is far too tight and no stable drag opens it:
-    // measured and documented, not asserted).
+    // τ = 0.6, 0.8, 1.0, tips w1 = 2, 1, ½, ¼, unclosed and closed (default closure: TRT
+    // gap collision on the BGK lattice), with wall time. Asserted: the 5 % bounds on flux
+    // and wall load for every closed case.
     for tau in [0.6, 0.8, 1.0] {
-        for w1 in [1.0, 0.5] {
+        for w1 in [2.0, 1.0, 0.5, 0.25] {
             for (name, off) in [
                 ("linear", 0.0),
                 ("linear", 0.5),
@@ -385,16 +479,14 @@ fn taper_table_with_and_without_closure() {
                     (t1 - t0).as_secs_f64(),
                     (t2 - t1).as_secs_f64()
                 );
-                if off == 0.0 || tau >= 0.8 {
-                    assert!(
-                        (q1 - 1.0).abs() < 0.05,
-                        "{name} +{off} w1 {w1} tau {tau}: Q {q1}"
-                    );
-                    assert!(
-                        (f1 - 1.0).abs() < 0.05,
-                        "{name} +{off} w1 {w1} tau {tau}: F {f1}"
-                    );
-                }
+                assert!(
+                    (q1 - 1.0).abs() < 0.05,
+                    "{name} +{off} w1 {w1} tau {tau}: Q {q1}"
+                );
+                assert!(
+                    (f1 - 1.0).abs() < 0.05,
+                    "{name} +{off} w1 {w1} tau {tau}: F {f1}"
+                );
             }
         }
     }
