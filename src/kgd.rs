@@ -169,10 +169,33 @@ pub struct Comparison {
     pub error: [f64; 3],
 }
 
+/// The state after shut-in against the arrest reference ([`shut_in_arrest`]: uniform pressure,
+/// Sneddon shape, K_I = K_Ic, for the fluid volume in the fracture).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShutInCheck {
+    /// Shut-in time (s).
+    pub shut_in_time: f64,
+    /// Simulated ℓ at shut-in (m).
+    pub length_at_shut_in: f64,
+    /// Fluid volume in the fracture at the end (m², both wings): the arrest reference's volume.
+    pub volume: f64,
+    /// Reference arrested ℓ, w(0), p(0) (m, m, Pa).
+    pub reference: [f64; 3],
+    /// Simulated ℓ, w(0), p(0) at the end of the run.
+    pub sim: [f64; 3],
+    /// Relative errors of `sim` against `reference`.
+    pub error: [f64; 3],
+    /// Time (s) after which ℓ stayed within one fine element of its final value.
+    pub arrest_time: f64,
+    /// Largest relative spread of the net pressure along the open crack at the end,
+    /// (max − min)/p(0) over the stations with fluid (0 for a uniform pressure).
+    pub pressure_spread: f64,
+}
+
 /// What a finished run measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
-    /// Comparisons at the output times in [T/4, min(T, shut-in)].
+    /// Comparisons at the output times in [T_c/4, T_c], T_c = min(T, shut-in).
     pub comparisons: Vec<Comparison>,
     /// Least-squares log–log slopes of ℓ, w(0), p(0) over those times.
     pub slopes: [f64; 3],
@@ -199,6 +222,8 @@ pub struct Summary {
     pub elements: usize,
     /// Fine element size along the crack (m).
     pub h: f64,
+    /// The arrest after shut-in (scenes that shut in before their end time).
+    pub shut_in: Option<ShutInCheck>,
 }
 
 /// A KGD scene ready to run.
@@ -861,7 +886,7 @@ impl KgdScene {
         let prof_times: Vec<f64> = self.profiles.iter().map(|p| p.t).collect();
         let mut comparisons = vec![];
         for &tp in &prof_times {
-            if tp < 0.25 * t_end * (1.0 - 1e-9) || tp > t_cmp_end * (1.0 + 1e-9) {
+            if tp < 0.25 * t_cmp_end * (1.0 - 1e-9) || tp > t_cmp_end * (1.0 + 1e-9) {
                 continue;
             }
             let Some(s) = self.history.iter().find(|s| s.t == tp) else {
@@ -934,7 +959,9 @@ impl KgdScene {
                 tip_speed = tip_speed.max((b.cohesive_tip - a.cohesive_tip) / (b.t - a.t));
             }
         }
+        let shut_in = self.shut_in_check()?;
         Ok(Summary {
+            shut_in,
             comparisons,
             slopes,
             max_balance,
@@ -949,6 +976,62 @@ impl KgdScene {
             elements: self.elements,
             h: self.h,
         })
+    }
+
+    /// The arrested state against the arrest reference, if the scene shut in before its end.
+    fn shut_in_check(&self) -> Result<Option<ShutInCheck>, KgdError> {
+        let t_s = self.spec.injection.shut_in_time;
+        let (Some(last), true) = (self.history.last(), t_s < self.spec.run.end_time) else {
+            return Ok(None);
+        };
+        if last.t <= t_s || last.fracture_volume <= 0.0 {
+            return Ok(None);
+        }
+        let length_at_shut_in = self
+            .history
+            .iter()
+            .rev()
+            .find(|s| s.t <= t_s)
+            .map_or(0.0, |s| s.half_length);
+        let arrest = shut_in_arrest(
+            last.fracture_volume,
+            self.spec.plane_strain_modulus(),
+            self.spec.fracture_toughness(),
+        )?;
+        let reference = [arrest.length, arrest.centre_opening, arrest.pressure];
+        let sim = [last.half_length, last.inlet_aperture, last.inlet_pressure];
+        let error = [0, 1, 2].map(|i| relative_error(sim[i], reference[i]));
+        let arrest_time = self
+            .history
+            .iter()
+            .rev()
+            .find(|s| (last.half_length - s.half_length).abs() > self.h)
+            .map_or(t_s, |s| s.t.max(t_s));
+        let pressure_spread = self.profiles.last().map_or(f64::NAN, |pr| {
+            let open: Vec<f64> = pr
+                .pressure
+                .iter()
+                .zip(&pr.opening)
+                .filter(|(p, w)| p.is_finite() && **w > 0.02 * last.inlet_aperture)
+                .map(|(p, _)| *p)
+                .collect();
+            let (lo, hi) = open
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &p| {
+                    (a.0.min(p), a.1.max(p))
+                });
+            (hi - lo) / last.inlet_pressure.abs()
+        });
+        Ok(Some(ShutInCheck {
+            shut_in_time: t_s,
+            length_at_shut_in,
+            volume: last.fracture_volume,
+            reference,
+            sim,
+            error,
+            arrest_time,
+            pressure_spread,
+        }))
     }
 
     /// Writes `scene.toml`, `history.csv`, `profiles.csv`, VTK files and SVG plots to `dir`.
@@ -1229,6 +1312,22 @@ impl KgdScene {
     }
 }
 
+/// ℓ, w(0), p(0) against their references as table cells: mm, mm, Pa and relative errors.
+fn table_cells(sim: &[f64; 3], reference: &[f64; 3], error: &[f64; 3]) -> String {
+    format!(
+        "{:.2} | {:.2} | {:+.2} % | {:.3} | {:.3} | {:+.2} % | {:.0} | {:.0} | {:+.2} %",
+        sim[0] * 1e3,
+        reference[0] * 1e3,
+        100.0 * error[0],
+        sim[1] * 1e3,
+        reference[1] * 1e3,
+        100.0 * error[1],
+        sim[2],
+        reference[2],
+        100.0 * error[2]
+    )
+}
+
 /// Formats the comparison table of a summary (Markdown).
 pub fn summary_table(s: &Summary) -> String {
     let mut out = String::from(
@@ -1236,17 +1335,9 @@ pub fn summary_table(s: &Summary) -> String {
     );
     for c in &s.comparisons {
         out.push_str(&format!(
-            "| {:.3} | {:.2} | {:.2} | {:+.2} % | {:.3} | {:.3} | {:+.2} % | {:.0} | {:.0} | {:+.2} % |\n",
+            "| {:.3} | {} |\n",
             c.t,
-            c.sim[0] * 1e3,
-            c.reference[0] * 1e3,
-            100.0 * c.error[0],
-            c.sim[1] * 1e3,
-            c.reference[1] * 1e3,
-            100.0 * c.error[1],
-            c.sim[2],
-            c.reference[2],
-            100.0 * c.error[2]
+            table_cells(&c.sim, &c.reference, &c.error)
         ));
     }
     out.push_str(&format!(
@@ -1270,5 +1361,19 @@ pub fn summary_table(s: &Summary) -> String {
         s.substeps,
         s.wall_s
     ));
+    if let Some(c) = &s.shut_in {
+        out.push_str(&format!(
+            "shut-in at {:.3} s (ℓ = {:.2} mm), arrest reference for V = {:.4e} m² (same columns):\n\
+             | end | {} |\n\
+             arrested (ℓ within h of its final value) from t = {:.3} s; pressure spread along the \
+             crack {:.1} % of p0\n",
+            c.shut_in_time,
+            c.length_at_shut_in * 1e3,
+            c.volume,
+            table_cells(&c.sim, &c.reference, &c.error),
+            c.arrest_time,
+            100.0 * c.pressure_spread,
+        ));
+    }
     out
 }

@@ -1,8 +1,9 @@
-//! KGD scene builder: typed errors for bad input and thread-count independence.
+//! KGD scene builder: typed errors for bad input, thread-count independence, and the shut-in
+//! arrest against the analytic arrest reference.
 //!
-//! The full validation against the universal solution is not in this file yet: the coupled
-//! zero-lag run is unstable after breakdown (see docs/validation/scenes.md), so no test here
-//! claims agreement with the reference.
+//! The injection-phase errors against the universal solution (scenes A and B) are measured by the
+//! scene runs and reported in docs/validation/scenes.md; they do not meet the 3 % yet, so
+//! no test here claims that agreement.
 
 use hydrofrac::SceneError;
 use hydrofrac::kgd::{KgdError, KgdScene};
@@ -259,4 +260,57 @@ fn station_cells_run_past_breakdown_without_stabilisation() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-12, "fluid balance {worst:e}");
     assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
+}
+
+/// After shut-in the fluid redistributes and the crack arrests (hydrofrac-analytic
+/// `shut_in_arrest`: K_I = K_Ic, uniform pressure, Sneddon shape, for the fluid volume held).
+/// Scene B's law at h = 1.6 mm (ℓ_ch = 11.8 h), shut in at 2 s, run to 4 s.
+///
+/// Tolerances: at rest there is no flow, so the pressure must be uniform (1 %) and the fluid
+/// volume constant (1e-5: the compressibility 2.2e-10 1/Pa × a 1 kPa change is 2e-7). The arrest
+/// length carries the extrinsic insertion's excess toughness, which the fem crate's dry Griffith
+/// test measures at 1.08–1.26 × K_Ic for ℓ_ch/h = 16…8 (docs/validation/fem.md); at fixed volume
+/// ℓ_a ∝ K^(−2/3), so ℓ within 10 % (1.2^(−2/3) = 0.886) and the arrested stress intensity
+/// p(0)√(πℓ) within [0.95, 1.25] K_Ic. The original law (ℓ_ch = 4 h) fails both (measured
+/// −25 % and 1.63 K_Ic at h = 1.11 mm).
+#[test]
+fn shut_in_fracture_arrests_at_the_arrest_reference() {
+    let mut s = SceneSpec::from_toml_str(include_str!("../scenes/shutin_b.toml")).unwrap();
+    s.mesh.h_fine = 1.6e-3;
+    s.run.end_time = 4.0;
+    s.run.outputs = 8;
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    let c = summary.shut_in.expect("the scene shuts in before its end");
+    let t_s = s.injection.shut_in_time;
+    assert!(
+        c.arrest_time < t_s + 0.6 * (s.run.end_time - t_s),
+        "still growing at t = {} s",
+        c.arrest_time
+    );
+    assert!(c.pressure_spread < 1e-2, "spread {}", c.pressure_spread);
+    let at_shut = scene
+        .history
+        .iter()
+        .find(|h| h.t > t_s)
+        .unwrap()
+        .fracture_volume;
+    let drift = (c.volume - at_shut).abs() / c.volume;
+    assert!(drift < 1e-5, "fluid volume drift after shut-in {drift:e}");
+    assert!(
+        c.sim[0] > c.length_at_shut_in + 3.0 * scene.element_size(),
+        "the crack grew after shut-in: {} → {} m",
+        c.length_at_shut_in,
+        c.sim[0]
+    );
+    assert!(
+        c.error[0].abs() < 0.10,
+        "arrest length error {}",
+        c.error[0]
+    );
+    let k_arrest = c.sim[2] * (std::f64::consts::PI * c.sim[0]).sqrt() / s.fracture_toughness();
+    assert!(
+        (0.95..1.25).contains(&k_arrest),
+        "arrested at K = {k_arrest} K_Ic"
+    );
 }
