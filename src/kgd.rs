@@ -1035,6 +1035,8 @@ impl KgdScene {
     }
 
     /// Writes `scene.toml`, `history.csv`, `profiles.csv`, VTK files and SVG plots to `dir`.
+    /// The `ref_*` columns hold the universal solution while injecting and, after a shut-in,
+    /// the arrest state of [`Summary::shut_in`] (uniform pressure, Sneddon opening).
     pub fn write_outputs(&self, dir: &Path, summary: &Summary) -> Result<(), KgdError> {
         std::fs::create_dir_all(dir).map_err(|source| SceneError::Io {
             path: dir.to_path_buf(),
@@ -1078,8 +1080,13 @@ impl KgdScene {
             "ref_inlet_aperture_m",
             "ref_inlet_pressure_pa",
         ]);
+        // reference columns: the universal solution while injecting, the arrest state after
+        // shut-in (the state the fracture tends to, not a transient)
+        let arrest = summary.shut_in.map(|c| (c.shut_in_time, c.reference));
         for s in &self.history {
-            let r = if s.t > 0.0 {
+            let r = if let Some((_, r)) = arrest.filter(|(t_s, _)| s.t > *t_s) {
+                r
+            } else if s.t > 0.0 {
                 let r = self.reference.inlet(s.t)?;
                 [r.length, r.opening, r.pressure]
             } else {
@@ -1117,15 +1124,29 @@ impl KgdScene {
             "ref_opening_m",
             "ref_pressure_pa",
         ]);
+        // the reference: the universal solution while injecting; after shut-in the arrest
+        // state (uniform pressure, Sneddon opening w(0)√(1 − x²/ℓ_a²))
+        let arrest = summary.shut_in.map(|c| (c.shut_in_time, c.reference));
         for pr in &self.profiles {
-            let l = self.reference.length(pr.t)?;
+            let after = arrest.filter(|(t_s, _)| pr.t > *t_s).map(|(_, r)| r);
+            let l = match after {
+                Some(r) => r[0],
+                None => self.reference.length(pr.t)?,
+            };
             for i in 0..pr.x.len() {
                 let x = pr.x[i];
-                let wr = self.reference.opening(x, pr.t)?;
-                let prf = if x.abs() < 0.999 * l {
-                    self.reference.pressure(x, pr.t)?
-                } else {
-                    f64::NAN
+                let inside = x.abs() < 0.999 * l;
+                let (wr, prf) = match after {
+                    Some(r) if inside => (r[1] * (1.0 - (x / l).powi(2)).sqrt(), r[2]),
+                    Some(_) => (0.0, f64::NAN),
+                    None => (
+                        self.reference.opening(x, pr.t)?,
+                        if inside {
+                            self.reference.pressure(x, pr.t)?
+                        } else {
+                            f64::NAN
+                        },
+                    ),
                 };
                 p.push(vec![pr.t, x, pr.opening[i], pr.pressure[i], wr, prf])?;
             }

@@ -314,3 +314,50 @@ fn shut_in_fracture_arrests_at_the_arrest_reference() {
         "arrested at K = {k_arrest} K_Ic"
     );
 }
+
+/// Scene A (K = 0.347) at h = 1.6 mm against the universal solution at the scene's K, over the
+/// 12 outputs in [T/4, T]: the issue's tolerances for the opening (3 %) and pressure (5 %) and
+/// for the log–log slopes of ℓ, w(0), p(0) (0.04, 0.04, 0.06 from 2/3, 1/3, −1/3); fluid balance
+/// 1e-6 (the finite volumes are conservative: measured ≤ 1e-13). The length is *not* asserted at
+/// the issue's 3 %: it is +3.2 … +6.6 % here (docs/validation/scenes.md), the shortfall that
+/// keeps the issue open.
+#[test]
+fn scene_a_opening_pressure_and_slopes_follow_the_universal_solution() {
+    let mut s = scene_a();
+    s.mesh.h_fine = 1.6e-3;
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    assert!(
+        summary.comparisons.len() >= 8,
+        "{} outputs",
+        summary.comparisons.len()
+    );
+    for c in &summary.comparisons {
+        assert!(
+            c.error[1].abs() < 0.03,
+            "w(0) at t = {}: {}",
+            c.t,
+            c.error[1]
+        );
+        assert!(
+            c.error[2].abs() < 0.05,
+            "p(0) at t = {}: {}",
+            c.t,
+            c.error[2]
+        );
+    }
+    let target = [2.0 / 3.0, 1.0 / 3.0, -1.0 / 3.0];
+    let bound = [0.04, 0.04, 0.06];
+    for i in 0..3 {
+        assert!(
+            (summary.slopes[i] - target[i]).abs() < bound[i],
+            "slope {i}: {}",
+            summary.slopes[i]
+        );
+    }
+    assert!(
+        summary.max_balance < 1e-6,
+        "balance {}",
+        summary.max_balance
+    );
+}
