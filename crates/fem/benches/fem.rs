@@ -3,8 +3,10 @@
 //! in the same run (memory-bandwidth limit).
 //!
 //! Run with `cargo bench -p hydrofrac-fem --bench fem -- --warm-up-time 1 --measurement-time 3`.
-//! Besides criterion's figures, a best-of-N table (interleaved copy and kernel rounds, robust
-//! against other processes on a shared machine) is printed to stderr with bandwidth ratios.
+//! Besides criterion's figures, a best-of-N table (interleaved copy, read and kernel rounds,
+//! robust against other processes on a shared machine) is printed to stderr with bandwidth
+//! ratios: to the copy kernel (the issue's limit, read + write counted) and to a read-only
+//! stream kernel (the internal force is a read stream: ~76 of its 84 B/element are reads).
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hydrofrac_fem::{BilinearLaw, ElasticMaterial, Model};
 use hydrofrac_topo::generate::StructuredRectangle;
@@ -30,6 +32,20 @@ impl Copy {
     fn run(&mut self) {
         self.dst.copy_from_slice(black_box(&self.src));
         black_box(&self.dst);
+    }
+    /// Read-only stream: sums the 256 MiB source (8 independent partial sums); bytes counted
+    /// are the 256 MiB read.
+    fn read(&self) -> f64 {
+        let mut acc = [0.0f64; 8];
+        for c in black_box(&self.src).as_chunks::<8>().0 {
+            for (a, x) in acc.iter_mut().zip(c) {
+                *a += x;
+            }
+        }
+        black_box(acc.iter().sum())
+    }
+    fn read_bytes(&self) -> f64 {
+        8.0 * self.src.len() as f64
     }
 }
 
@@ -120,11 +136,15 @@ fn bench(c: &mut Criterion) {
     // best-of-N, interleaved so that copy and kernels see the same machine load
     let rounds = 15;
     let mut tc = vec![];
+    let mut tr = vec![];
     let mut tk = vec![vec![]; 4];
     for _ in 0..rounds {
         let s = Instant::now();
         copy.run();
         tc.push(s.elapsed().as_secs_f64());
+        let s = Instant::now();
+        copy.read();
+        tr.push(s.elapsed().as_secs_f64());
         for (p, pool) in pools.iter().enumerate() {
             pool.install(|| {
                 let s = Instant::now();
@@ -138,11 +158,18 @@ fn bench(c: &mut Criterion) {
     }
     let (cb, cm) = best_and_median(tc);
     let bw = copy.bytes() / cb;
+    let (rb, rm) = best_and_median(tr);
+    let rbw = copy.read_bytes() / rb;
+    let gib = (1u64 << 30) as f64;
     eprintln!(
-        "best of {rounds}: copy {:.1} ms (median {:.1}) = {:.2} GiB/s",
+        "best of {rounds}: copy {:.1} ms (median {:.1}) = {:.2} GiB/s; read-only 256 MiB {:.1} ms \
+         (median {:.1}) = {:.2} GiB/s",
         1e3 * cb,
         1e3 * cm,
-        bw / (1u64 << 30) as f64
+        bw / gib,
+        1e3 * rb,
+        1e3 * rm,
+        rbw / gib
     );
     for (k, t) in tk.into_iter().enumerate() {
         let (b, m) = best_and_median(t);
@@ -152,14 +179,16 @@ fn bench(c: &mut Criterion) {
             ("two-pass", two_bytes)
         };
         eprintln!(
-            "best of {rounds}: {name} {} thread(s): {:.1} ms (median {:.1}), {:.1} M elements/s, \
-             {:.2} GiB/s, ratio to copy {:.2}",
+            "best of {rounds}: {name} {} thread(s): {:.2} ms (median {:.2}), {:.2} ns/element, \
+             {:.1} M elements/s, {:.2} GiB/s, ratio to copy {:.3}, to read-only {:.3}",
             1 + k / 2,
             1e3 * b,
             1e3 * m,
+            1e9 * b / ne,
             ne / b / 1e6,
-            bytes / b / (1u64 << 30) as f64,
-            bytes / b / bw
+            bytes / b / gib,
+            bytes / b / bw,
+            bytes / b / rbw
         );
     }
 

@@ -14,8 +14,26 @@ use crate::element;
 pub(crate) const LANES: usize = 8;
 
 /// Prefetch distance of the SIMD kernels in the geometry stream (bytes; the connectivity
-/// stream is prefetched a quarter of it ahead, as it is ~4× thinner).
+/// stream, 12 B instead of 56 B per element, is prefetched 12/56 of it ahead, so both streams
+/// are fetched for the same elements).
 const PREFETCH_BYTES: usize = 3584;
+
+/// Displacement prefetch distance beyond the highest node of a group of elements (nodes):
+/// with a banded numbering the nodes a group touches for the first time lie just above the
+/// nodes of the groups before it, in a stream that the hardware prefetcher alone serves late
+/// (this prefetch saves 0.4–0.6 ms of a 1-thread 1 M-element update, ≈ 8.3 ms). It only
+/// hints: on any other numbering it fetches a useless line, never a wrong result.
+const PREFETCH_NODES: usize = 32;
+
+/// The forces of the tile that follows this one in memory are prefetched while the elements
+/// of the last 1/`NEXT_TILE_PART` of this tile's nodes are evaluated (`NEXT_TILE_PART` lines
+/// per group). The caller zero-fills each tile's forces just before running its kernel, and
+/// the tiles are consecutive chunks of one force array taken in ascending order (by the same
+/// thread, except where rayon splits the range): without this prefetch that fill stalls on
+/// write-allocate misses with nothing else to overlap (≈ 0.8 ms of a 1-thread 1 M-element
+/// update); with it the lines are already cached. A hint only: on another layout it fetches
+/// useless lines, never a wrong result.
+const NEXT_TILE_PART: usize = 8;
 
 /// Gradients and area × thickness of [`LANES`] consecutive elements, lane `j` = element
 /// `LANES·block + j`; 448 bytes, 64-byte aligned so each row is one aligned vector load.
@@ -237,11 +255,19 @@ impl TileKernel<'_> {
     }
 
     /// Block index, lane offset and the 4·k node indices of elements `e..e + n` (bounds
-    /// checked once), and software prefetches of the geometry and connectivity streams ahead
-    /// (the hardware prefetcher alone leaves the single-thread kernel waiting on them).
+    /// checked once), and software prefetches ahead (the hardware prefetcher alone leaves the
+    /// single-thread kernel waiting): the geometry and connectivity streams (every line of
+    /// both, [`PREFETCH_BYTES`] ahead), the displacements [`PREFETCH_NODES`] above the
+    /// highest node of the group, and, near the end of the tile `ft` of nodes from `n0`, the
+    /// forces of the next tile ([`NEXT_TILE_PART`]).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn prepare<const N: usize>(&self, e: usize) -> (&GeoBlock, usize, &[[u32; 3]; N]) {
+    fn prepare<const N: usize>(
+        &self,
+        e: usize,
+        n0: u32,
+        ft: &[[f64; 2]],
+    ) -> (&GeoBlock, usize, &[[u32; 3]; N]) {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         let gp = self
             .geo
@@ -253,17 +279,41 @@ impl TileKernel<'_> {
             .conn
             .as_ptr()
             .cast::<i8>()
-            .wrapping_add(12 * e + PREFETCH_BYTES / 4);
+            .wrapping_add(12 * (e + PREFETCH_BYTES * LANES / size_of::<GeoBlock>()));
         // SAFETY: prefetches never fault and read nothing Rust can observe.
         unsafe {
             for off in (0..N * size_of::<GeoBlock>() / LANES).step_by(64) {
                 _mm_prefetch::<_MM_HINT_T0>(gp.wrapping_add(off));
             }
-            _mm_prefetch::<_MM_HINT_T0>(cp);
+            for off in (0..N * 12).step_by(64) {
+                _mm_prefetch::<_MM_HINT_T0>(cp.wrapping_add(off));
+            }
         }
         let c: &[[u32; 3]; N] = self.conn[e..e + N].try_into().expect("a group of elements");
         let top = c.iter().flatten().fold(0, |m, &n| m.max(n));
         assert!((top as usize) < self.u.len(), "node index out of range");
+        let up = self
+            .u
+            .as_ptr()
+            .cast::<i8>()
+            .wrapping_add(16 * (top as usize + PREFETCH_NODES));
+        // SAFETY: as above (a hint only, the address may lie outside `u`).
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(up) };
+        // the next tile's forces (see NEXT_TILE_PART), mapped from the position of `top`
+        // in the last part of this tile
+        let (l, len, k) = (top.wrapping_sub(n0) as usize, ft.len(), NEXT_TILE_PART);
+        if l < len && l >= len - len / k {
+            let q = ft
+                .as_ptr()
+                .cast::<i8>()
+                .wrapping_add(16 * (len + k * (l - (len - len / k))));
+            // SAFETY: as above.
+            unsafe {
+                for i in 0..k {
+                    _mm_prefetch::<_MM_HINT_T0>(q.wrapping_add(64 * i));
+                }
+            }
+        }
         (&self.geo.blocks[e / LANES], e % LANES, c)
     }
 
@@ -275,7 +325,7 @@ impl TileKernel<'_> {
     #[target_feature(enable = "avx2")]
     unsafe fn quad_avx2(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
         use std::arch::x86_64::*;
-        let (blk, off, c) = self.prepare::<4>(e);
+        let (blk, off, c) = self.prepare::<4>(e, n0, ft);
         let u = self.u;
         // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
         let p = |j: usize, k: usize| unsafe {
@@ -331,7 +381,7 @@ impl TileKernel<'_> {
     #[target_feature(enable = "avx2,avx512f")]
     unsafe fn octet_avx512(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
         use std::arch::x86_64::*;
-        let (blk, _, c) = self.prepare::<8>(e);
+        let (blk, _, c) = self.prepare::<8>(e, n0, ft);
         let u = self.u;
         // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
         let p = |j: usize, k: usize| unsafe {
