@@ -1,9 +1,9 @@
 //! Plots the measured error of the KGD scenes against wall time (docs/validation.md).
 //!
 //! Reads `docs/validation/data/scene_runs.csv` (one row per run: scene, fluid cells, h, elements,
-//! wall time, errors of ℓ, w(0), p(0) at t = 3.75 s and their maxima over [T/4, T], in %) and
-//! writes `docs/img/scenes-error-vs-wall.svg`: |error of ℓ| at 3.75 s against wall time, one
-//! series per scene and cell layout, log–log.
+//! wall time, errors of ℓ, w(0), p(0) at the last output (t = 3.75 s for T = 4 s) and their
+//! maxima over [T/4, T], in %) and writes `docs/img/scenes-error-vs-wall.svg`: |error of ℓ| at
+//! the last output against wall time, one series per scene and cell layout, log–log.
 //!
 //! `cargo run --release --example plot_scene_runs [csv] [svg]`
 use hydrofrac::output::{LinePlot, Series, SeriesStyle};
@@ -40,7 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     LinePlot {
-        title: "KGD scenes: |error of ℓ| at t = 3.75 s against wall time (2-core VM)".into(),
+        title: "KGD scenes: |error of ℓ| at the last output against wall time (2-core VM)".into(),
         x_label: "wall time [s]".into(),
         y_label: "|ℓ − ℓ_ref| / ℓ_ref [%]".into(),
         log_log: true,

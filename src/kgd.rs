@@ -224,6 +224,10 @@ pub struct Summary {
     pub h: f64,
     /// The arrest after shut-in (scenes that shut in before their end time).
     pub shut_in: Option<ShutInCheck>,
+    /// The last comparison against the two vertex solutions instead of the universal one:
+    /// (t, relative errors of ℓ, w(0), p(0) against the M vertex (K = 0), against the K vertex
+    /// (M = 0)) — how far the scene is from either limit.
+    pub vertices: Option<(f64, [f64; 3], [f64; 3])>,
 }
 
 /// A KGD scene ready to run.
@@ -960,8 +964,21 @@ impl KgdScene {
             }
         }
         let shut_in = self.shut_in_check()?;
+        let vertices = match comparisons.last() {
+            Some(c) => {
+                let par = self.reference.params();
+                let (m, k) = (par.m_vertex(c.t)?, par.k_vertex(c.t)?);
+                let err = |v: hydrofrac_analytic::Scales| {
+                    let r = [v.length, v.opening, v.pressure];
+                    [0, 1, 2].map(|i| relative_error(c.sim[i], r[i]))
+                };
+                Some((c.t, err(m), err(k)))
+            }
+            None => None,
+        };
         Ok(Summary {
             shut_in,
+            vertices,
             comparisons,
             slopes,
             max_balance,
@@ -1382,6 +1399,18 @@ pub fn summary_table(s: &Summary) -> String {
         s.substeps,
         s.wall_s
     ));
+    if let Some((t, m, k)) = &s.vertices {
+        out.push_str(&format!(
+            "at t = {t:.3} s against the vertices: M (K = 0) ℓ {:+.2} %, w0 {:+.2} %, p0 {:+.2} %; \
+             K (M = 0) ℓ {:+.2} %, w0 {:+.2} %, p0 {:+.2} %\n",
+            100.0 * m[0],
+            100.0 * m[1],
+            100.0 * m[2],
+            100.0 * k[0],
+            100.0 * k[1],
+            100.0 * k[2]
+        ));
+    }
     if let Some(c) = &s.shut_in {
         out.push_str(&format!(
             "shut-in at {:.3} s (ℓ = {:.2} mm), arrest reference for V = {:.4e} m² (same columns):\n\
