@@ -22,7 +22,9 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), SceneError> {
     std::fs::write(path, text).map_err(io_error(path))
 }
 
-/// A table of numbers with named columns, written as CSV (full `f64` precision, `{:e}`).
+/// A table of numbers with named columns, written as CSV (full `f64` precision, `{:e}`). A value
+/// that is not finite (a missing value, e.g. the pressure where there is no fluid) is written as
+/// an empty field, so the files never hold `NaN` or `inf`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CsvTable {
     /// Column names.
@@ -63,7 +65,16 @@ impl CsvTable {
         let mut s = self.header.join(",");
         s.push('\n');
         for row in &self.rows {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:e}")).collect();
+            let cells: Vec<String> = row
+                .iter()
+                .map(|v| {
+                    if v.is_finite() {
+                        format!("{v:e}")
+                    } else {
+                        String::new()
+                    }
+                })
+                .collect();
             s.push_str(&cells.join(","));
             s.push('\n');
         }

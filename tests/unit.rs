@@ -22,6 +22,10 @@ fn csv_keeps_full_precision_and_rejects_ragged_rows() {
         .parse()
         .unwrap();
     assert_eq!(value, 1.0 / 3.0);
+    // a missing (non-finite) value is an empty field, never NaN
+    t.push(vec![0.2, f64::NAN]).unwrap();
+    let last = t.to_csv().lines().last().unwrap().to_string();
+    assert_eq!(last, "2e-1,");
 }
 
 #[test]
