@@ -19,7 +19,11 @@ mod common;
 use hydrofrac::scene::SceneSpec;
 use std::path::{Path, PathBuf};
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    common::exit_code(run())
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let spec = SceneSpec::from_file(&root.join("scenes/scene_a_long.toml"))?;
     let out = PathBuf::from("out").join(&spec.name);

@@ -4,8 +4,9 @@
 //! ## Set-up (every choice is in `docs/validation/scenes.md`)
 //! * **Solid**: the full plane-strain body (both crack faces), a [`GradedRectangle`] of
 //!   `mesh.width × mesh.height` with fine cells `h ≤ mesh.h_fine` along `|x| ≤
-//!   mesh.fine_half_length`, all four edges fixed (the domain is ≥ 10 ℓ(T), so the clamped
-//!   boundary stiffens the crack by O((ℓ/R)²)). Density ρ_s × `solid.mass_scaling`. The
+//!   mesh.fine_half_length`, all four edges fixed (the domain must be ≥ 10 ℓ(T); the clamped
+//!   boundary stiffens the crack: p(0) +3–4 % at T with the edges at 5 ℓ(T), +1 % at 15 ℓ(T),
+//!   so the shipped scenes use 30 ℓ(T)). Density ρ_s × `solid.mass_scaling`. The
 //!   in-situ stress σ0 enters as an isotropic initial stress (−σ0) and as the fluid's reference
 //!   pressure; the fluid loads the faces with the absolute pressure.
 //! * **Well**: the crack-line facets whose midpoints lie within `injection.well_half_length`
@@ -15,12 +16,20 @@
 //! * **Fracture**: only the other crack-line facets may fracture (the KGD path is known),
 //!   extrinsically: the PPR law (α = β = `cohesive.shape`, φn = φt = G_c, σmax = τmax = σ_c) is
 //!   inserted where the facet traction reaches σ_c (seed criterion: t_n ≥ σ_c or |t_s| ≥ τ_c).
-//! * **Fluid**: [`LubricationFluid`] on the crack holding the well (zero lag), Q0 split into the
-//!   two wings at the well station, with the explicit solid's compliance. Default
-//!   (`numerics.lockstep`): one fluid solve per FEM step with central-difference loads
-//!   ([`FemSolid::with_central_difference_loads`]); otherwise the solid subcycles (the fluid
-//!   step is `numerics.fluid_step_ratio` FEM steps). Either way the solid hands the fluid its
-//!   predicted free face positions ([`FemSolid`]).
+//! * **Fluid**: [`LubricationFluid`] on the crack holding the well, Q0 split into the two wings
+//!   at the well, with the explicit solid's compliance: cells on the facets with the pressure-jump
+//!   stabilisation (default), or centred on the face stations (`numerics.station_cells`); zero
+//!   lag, a cavitating tip cell (`numerics.tip_lag`) or cavitation in every cell
+//!   (`numerics.fluid_lag`) at `numerics.cavitation_pressure`. Default (`numerics.lockstep`): one
+//!   fluid solve per FEM step with rekicked loads ([`FemSolid::with_rekicked_loads`]); otherwise
+//!   the solid subcycles (the fluid step is `numerics.fluid_step_ratio` FEM steps). Either way
+//!   the solid hands the fluid its predicted free face positions ([`FemSolid`]).
+//!
+//! ## Summary
+//! [`Summary`] holds the errors against the universal solution at the outputs in
+//! [T_c/4, T_c] (T_c = min(T, shut-in)), the log–log slopes, the last output against the two
+//! vertex solutions ([`Summary::vertices`]), the arrested state after a shut-in against the
+//! arrest reference ([`Summary::shut_in`], [`ShutInCheck`]), and the quasi-static checks.
 //!
 //! ## Measured half-lengths (per wing, averaged over the two wings)
 //! * `fluid_front`: the far edge of the last wet cell reached from the well (zero lag: the
@@ -73,6 +82,20 @@ pub enum KgdError {
         /// Why.
         why: &'static str,
     },
+    /// `fluid.model = "lattice"`: the KGD builder does not couple the lattice fluid yet; the
+    /// message says what a lattice run of this scene would cost ([`lattice_budget`]).
+    #[error(
+        "scene key `fluid.model` = \"lattice\": the KGD builder runs the lubrication fluid only \
+         (its lattice coupling is not built yet); at this scene's pressures a lattice run \
+         would need: {budget}"
+    )]
+    LatticeNotCoupled {
+        /// The lattice cost of the scene ([`lattice_budget`]).
+        budget: hydrofrac_coupling::lattice::ExcursionBudget,
+    },
+    /// The lattice cost could not be estimated.
+    #[error("lattice estimate: {0}")]
+    Lattice(#[from] hydrofrac_coupling::lattice::LatticeError),
     /// A scene this builder does not run.
     #[error("scene key `{key}`: {reason}")]
     Unsupported {
@@ -188,7 +211,8 @@ pub struct ShutInCheck {
     /// Time (s) after which ℓ stayed within one fine element of its final value.
     pub arrest_time: f64,
     /// Largest relative spread of the net pressure along the open crack at the end,
-    /// (max − min)/p(0) over the stations with fluid (0 for a uniform pressure).
+    /// (max − min)/p(0) over the stations with fluid (0 for a uniform pressure; NaN when no
+    /// output profile holds an open, wet station).
     pub pressure_spread: f64,
 }
 
@@ -264,10 +288,9 @@ impl KgdScene {
     /// Builds the scene (mesh, solid, fluid, reference). Errors name the offending key.
     pub fn new(spec: &SceneSpec) -> Result<Self, KgdError> {
         spec.validate()?;
-        if spec.fluid.model != FluidKind::Lubrication {
-            return Err(KgdError::Unsupported {
-                key: "fluid.model",
-                reason: "this builder runs the lubrication fluid only",
+        if spec.fluid.model == FluidKind::Lattice {
+            return Err(KgdError::LatticeNotCoupled {
+                budget: lattice_budget(spec)?,
             });
         }
         let s = &spec.solid;
@@ -1032,6 +1055,9 @@ impl KgdScene {
                 .filter(|(p, w)| p.is_finite() && **w > 0.02 * last.inlet_aperture)
                 .map(|(p, _)| *p)
                 .collect();
+            if open.is_empty() {
+                return f64::NAN;
+            }
             let (lo, hi) = open
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &p| {
@@ -1348,6 +1374,50 @@ impl KgdScene {
         }
         Ok(())
     }
+}
+
+/// Relative pressure excursion δp/p0 the lattice is asked to hold in [`lattice_budget`] (1 %,
+/// lbm.md §1.4: the weakly compressible lattice stores δp/p0 of the volume).
+pub const LATTICE_EXCURSION_TARGET: f64 = 0.01;
+
+/// Lattice relaxation time of [`lattice_budget`] (τ = 0.6, the low end of the accurate range).
+pub const LATTICE_TAU: f64 = 0.6;
+
+/// What a D2Q9 lattice run of the scene would cost, up front and without allocating: the cell
+/// size Δx, step Δt and lattice steps per simulated second at which a lattice at τ =
+/// [`LATTICE_TAU`] holds the scene's inlet net pressure at T/4 (from the universal solution) as
+/// an excursion δp/p0 = [`LATTICE_EXCURSION_TARGET`] (lbm.md §1.4, kgd.md §7.2). For the seed's
+/// Table 1 this is about 1e9 steps per simulated second.
+///
+/// # Errors
+/// A bad scene value, or a failed reference or lattice estimate.
+pub fn lattice_budget(
+    spec: &SceneSpec,
+) -> Result<hydrofrac_coupling::lattice::ExcursionBudget, KgdError> {
+    use hydrofrac_coupling::lattice::{LatticeConfig, Region};
+    spec.validate()?;
+    let params = KgdParams::new(
+        spec.solid.young_modulus,
+        spec.solid.poisson_ratio,
+        spec.fluid.viscosity,
+        spec.fracture_toughness(),
+        spec.injection.rate,
+    )?;
+    let reference = KgdSolution::new(params)?;
+    let t_end = spec.run.end_time.min(spec.injection.shut_in_time);
+    let at_end = reference.inlet(t_end)?;
+    let at_quarter = reference.inlet(0.25 * t_end)?;
+    let region = Region::around_crack([0.0, 0.0], at_end.length, at_end.opening);
+    // Δx is set by the budget; the value here only sizes the (unallocated) grid
+    let mut cfg = LatticeConfig::new(
+        region,
+        at_end.opening / 10.0,
+        spec.fluid.viscosity,
+        spec.fluid.density,
+        LATTICE_TAU,
+    );
+    cfg.expected_max_excursion = at_quarter.pressure.abs();
+    Ok(cfg.excursion_budget(LATTICE_EXCURSION_TARGET)?)
 }
 
 /// ℓ, w(0), p(0) against their references as table cells: mm, mm, Pa and relative errors.

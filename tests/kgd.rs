@@ -361,3 +361,115 @@ fn scene_a_opening_pressure_and_slopes_follow_the_universal_solution() {
         summary.max_balance
     );
 }
+
+/// Runs a shipped scene file and checks the criterion against the universal solution at
+/// the scene's K: ℓ and w(0) within 3 %, p(0) within 5 % at ≥ 8 of the outputs in [T/4, T];
+/// log–log slopes within 0.04, 0.04, 0.06 of 2/3, 1/3, −1/3; fluid balance 1e-6.
+fn assert_scene_follows_universal_solution(text: &str) {
+    let s = SceneSpec::from_toml_str(text).unwrap();
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    let within = summary
+        .comparisons
+        .iter()
+        .filter(|c| c.error[0].abs() < 0.03 && c.error[1].abs() < 0.03 && c.error[2].abs() < 0.05)
+        .count();
+    assert!(
+        within >= 8,
+        "{}: {within} of {} outputs within 3/3/5 %: {:?}",
+        s.name,
+        summary.comparisons.len(),
+        summary
+            .comparisons
+            .iter()
+            .map(|c| c.error)
+            .collect::<Vec<_>>()
+    );
+    let target = [2.0 / 3.0, 1.0 / 3.0, -1.0 / 3.0];
+    let bound = [0.04, 0.04, 0.06];
+    for i in 0..3 {
+        assert!(
+            (summary.slopes[i] - target[i]).abs() < bound[i],
+            "{}: slope {i} = {}",
+            s.name,
+            summary.slopes[i]
+        );
+    }
+    assert!(
+        summary.max_balance < 1e-6,
+        "balance {}",
+        summary.max_balance
+    );
+}
+
+/// Scene A run to 16 s (the README's main job; 2–3 min). Measured: 10 of 12 within.
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 2–3 min (feature slow-tests)"
+)]
+fn scene_a_long_follows_the_universal_solution() {
+    assert_scene_follows_universal_solution(include_str!("../scenes/scene_a_long.toml"));
+}
+
+/// Scene B at h = 0.47 mm (3–4 min). Measured: 11 of 12 within.
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 3–4 min (feature slow-tests)"
+)]
+fn scene_b_follows_the_universal_solution() {
+    assert_scene_follows_universal_solution(include_str!("../scenes/scene_b.toml"));
+}
+
+/// The seed's Table 1 at rock scale, G_c = 1 N/m (1 min). Measured: 12 of 12 within.
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 1 min (feature slow-tests)"
+)]
+fn seed_table1_g1_follows_the_universal_solution() {
+    assert_scene_follows_universal_solution(include_str!("../scenes/seed_table1_g1.toml"));
+}
+
+/// The seed's Table 1 at rock scale, G_c = 20 N/m (1 min). Measured: 12 of 12 within.
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 1 min (feature slow-tests)"
+)]
+fn seed_table1_g20_follows_the_universal_solution() {
+    assert_scene_follows_universal_solution(include_str!("../scenes/seed_table1_g20.toml"));
+}
+
+/// A scene with `fluid.model = "lattice"` loads and is refused up front with what the lattice
+/// would cost (the KGD builder couples the lubrication fluid only). The figure is the lattice
+/// excursion budget (lbm.md §1.4: steps per simulated second (τ − ½)δp/(μ C) for δp/p0 = C at
+/// τ = 0.6, δp = p(0) at T/4): the seed's Table 1 needs about 1e9 steps per simulated second
+/// (kgd.md §6: "about 1e9"), scene A about 3e4 (kgd.md §7.2: 1.84e5 steps for its 4 s at τ = 0.67).
+#[test]
+fn lattice_scenes_report_their_cost_up_front() {
+    use hydrofrac::kgd::lattice_budget;
+    use hydrofrac::scene::FluidKind;
+    let mut t1 = SceneSpec::from_toml_str(include_str!("../scenes/seed_table1_g1.toml")).unwrap();
+    t1.fluid.model = FluidKind::Lattice;
+    match KgdScene::new(&t1) {
+        Err(KgdError::LatticeNotCoupled { budget }) => {
+            let n = budget.steps_per_simulated_second;
+            assert!((1e8..1e11).contains(&n), "Table 1: {n:e} steps/s");
+            assert!(
+                budget.dx < 1e-6,
+                "Table 1 needs sub-micron cells: {} m",
+                budget.dx
+            );
+        }
+        Err(e) => panic!("expected LatticeNotCoupled, got {e}"),
+        Ok(_) => panic!("expected LatticeNotCoupled, got a scene"),
+    }
+    let a = lattice_budget(&scene_a()).unwrap();
+    assert!(
+        (1e4..1e5).contains(&a.steps_per_simulated_second),
+        "scene A: {:e} steps/s",
+        a.steps_per_simulated_second
+    );
+}

@@ -6,6 +6,18 @@ use hydrofrac::scene::SceneSpec;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 
+/// The process exit code of a run, printing an error's message (it names the scene key and the
+/// bound) rather than its Debug form.
+pub fn exit_code(result: Result<(), Box<dyn std::error::Error>>) -> std::process::ExitCode {
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
 /// Runs `spec` to its end time, writing into `out`.
 pub fn run_scene(spec: &SceneSpec, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let mut scene = KgdScene::new(spec)?;
