@@ -675,6 +675,12 @@ impl KgdScene {
         &self.cycle
     }
 
+    /// The coupling cycle, mutable (benches, diagnostics): stepping it directly advances the
+    /// scene without recording history, profiles or outputs.
+    pub fn cycle_mut(&mut self) -> &mut CouplingCycle<FemSolid<PprLaw>, LubricationFluid> {
+        &mut self.cycle
+    }
+
     /// Measures the current state.
     pub fn sample(&self) -> (Sample, Profile) {
         let solid = &self.cycle.solid;

@@ -198,7 +198,6 @@ pub struct Model<L: CohesiveLaw> {
     rho_factor: Vec<f64>,
     s0: Option<Vec<[f64; 3]>>,
     felem: Vec<[f64; 6]>,
-    stress: Vec<[f64; 3]>,
     gptr: Vec<u32>,
     gidx: Vec<u32>,
     // fused kernel: per node tile, ascending runs [start, end) of the elements incident to it
@@ -261,7 +260,6 @@ impl<L: CohesiveLaw> Model<L> {
             rho_factor: vec![],
             s0: None,
             felem: vec![],
-            stress: vec![],
             gptr: vec![],
             gidx: vec![],
             tile_ptr: vec![],
@@ -1175,14 +1173,6 @@ impl<L: CohesiveLaw> Model<L> {
         });
     }
 
-    /// Element stresses at the current displacement into `stress` (for the insertion check).
-    fn compute_stresses(&mut self) {
-        let mut s = std::mem::take(&mut self.stress);
-        s.resize(self.conn.len(), [0.0; 3]);
-        self.stresses_into(&mut s);
-        self.stress = s;
-    }
-
     /// Cohesive forces into `f_coh`, updating histories, separations, tractions and the work.
     fn compute_cohesive_forces(&mut self) -> f64 {
         self.f_coh.iter_mut().for_each(|x| *x = 0.0);
@@ -1756,16 +1746,17 @@ impl<L: CohesiveLaw> Model<L> {
             }
             self.candidates = Some(v);
         }
-        self.compute_stresses();
+        // the element stresses next to the candidate facets only (the same per-element
+        // evaluation as `element_stresses`, so the same bits; the rest of the mesh is not read)
+        let kern = self.kernel(&self.u, self.s0.as_deref());
         let cands = self.candidates.as_deref().unwrap_or(&[]);
-        let stress = &self.stress;
         let law = &self.law;
         let (s_nom, t_nom) = law.strengths();
         let hits: Vec<(FacetId, f64, f64)> = cands
             .par_iter()
             .filter_map(|c| {
-                let sa = stress[c.elems[0] as usize];
-                let sb = stress[c.elems[1] as usize];
+                let sa = kern.stress(c.elems[0] as usize);
+                let sb = kern.stress(c.elems[1] as usize);
                 let s = [
                     0.5 * (sa[0] + sb[0]),
                     0.5 * (sa[1] + sb[1]),
