@@ -4,7 +4,7 @@
 //! toughness K = 0.347 of the seed paper's 1 N/m case, run to T = 16 s so that the cohesive zone
 //! and the fluid lag are as small against the crack as in the seed's case), runs the coupled
 //! explicit FEM + extrinsic PPR cohesive insertion + implicit cubic-law fluid with a progress
-//! bar (about 2–3 minutes on 2 cores), and writes to `out/scene_a_long/`:
+//! bar (about 3 minutes on 2 cores), and writes to `out/scene_a_long/`:
 //!
 //! * `scene.toml` — the effective parameters (SI);
 //! * `history.csv`, `profiles.csv` — inlet pressure and aperture, the three half-lengths,
