@@ -77,6 +77,8 @@ pub struct CouplingCycle<S: SolidModel, F: FluidModel> {
     cfg: CycleConfig,
     time: f64,
     loads_next: Option<FaceLoads>,
+    /// Whether the fluid has been handed faces (`update_geometry`) at least once.
+    fluid_has_faces: bool,
     injected: f64,
     impulse: [f64; 2],
     lockstep: bool,
@@ -97,6 +99,7 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             cfg,
             time: 0.0,
             loads_next: None,
+            fluid_has_faces: false,
             injected: 0.0,
             impulse: [0.0; 2],
             lockstep: false,
@@ -186,6 +189,7 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             self.fluid
                 .update_geometry(&pred, &FluidStep { dt, response_time2 })
                 .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+            self.fluid_has_faces = true;
             self.fluid
                 .advance(dt, q)
                 .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
@@ -220,6 +224,21 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             // fluid fast: solid first with the averaged loads, then fluid substeps
             let dt = dts.min(self.cfg.max_step);
             let n = substeps(dt, dtf)?;
+            if !self.fluid_has_faces {
+                // the solid steps first here: a fluid that has never seen the faces has no
+                // loads to give (both adapters return zeros then), which would release a
+                // pre-loaded crack for one step; hand it the current faces first
+                self.fluid
+                    .update_geometry(
+                        &start,
+                        &FluidStep {
+                            dt: dt / n as f64,
+                            response_time2: 0.0,
+                        },
+                    )
+                    .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+                self.fluid_has_faces = true;
+            }
             let loads = match self.loads_next.take() {
                 Some(l) if l.cracks.len() == start.cracks.len() => l,
                 _ => self.fluid_loads(&start)?,
@@ -255,6 +274,7 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
                         },
                     )
                     .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+                self.fluid_has_faces = true;
                 self.fluid
                     .advance(h, q)
                     .map_err(|e| CouplingError::Fluid(Box::new(e)))?;

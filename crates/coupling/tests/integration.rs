@@ -184,3 +184,64 @@ fn impulse_is_conserved_across_subcycles() {
         "{solid_after} vs {before}"
     );
 }
+
+/// A fluid that, like the lattice and lubrication adapters, has no loads before it has seen
+/// the faces: a pre-pressurised reservoir (p = P0 at rest).
+struct PreloadedReservoir {
+    seen: bool,
+    p0: f64,
+}
+impl FluidModel for PreloadedReservoir {
+    type Error = CouplingError;
+    fn stable_time_step(&self) -> f64 {
+        0.01
+    }
+    fn update_geometry(&mut self, _b: &SolidBoundary, _s: &FluidStep) -> Result<(), CouplingError> {
+        self.seen = true;
+        Ok(())
+    }
+    fn advance(&mut self, _dt: f64, _q: f64) -> Result<(), CouplingError> {
+        Ok(())
+    }
+    fn loads(&self, b: &SolidBoundary) -> Result<FaceLoads, CouplingError> {
+        let mut l = FaceLoads::zeros_like(b);
+        if self.seen {
+            l.cracks[0].upper[0] = [0.0, self.p0];
+        }
+        Ok(l)
+    }
+}
+
+/// Fluid-fast cycle (solid first): the solid's very first step must already carry the fluid's
+/// load. Before the fix the first cycle asked a fluid that had never seen the faces for its
+/// loads and stepped the solid unloaded, releasing a pre-pressurised crack for one step (the
+/// lattice probe of docs/validation/lattice.md).
+#[test]
+fn first_fluid_fast_cycle_loads_the_solid_with_the_fluid_pressure() {
+    let cfg = CycleConfig {
+        max_step: 1.0,
+        schedule: InjectionSchedule::constant(0.0).unwrap(),
+        pressure_reference: PressureReference::Absolute,
+        load_interpolation: LoadInterpolation::Hold,
+    };
+    let s = Piston {
+        x: 0.0,
+        v: 0.0,
+        f: 0.0,
+        dt: 0.1,
+        impulse: 0.0,
+    };
+    let f = PreloadedReservoir {
+        seen: false,
+        p0: 250.0,
+    };
+    let mut c = CouplingCycle::new(s, f, cfg).unwrap();
+    let r = c.step().unwrap();
+    assert!(matches!(r.subcycling, Subcycling::Fluid(_)), "{:?}", r.subcycling);
+    // the solid's first step held the fluid's pressure × A (A = 1 m): impulse 250 × 0.1
+    assert!(
+        (c.solid.impulse - 250.0 * 0.1).abs() < 1e-12,
+        "first-step impulse {}",
+        c.solid.impulse
+    );
+}
