@@ -237,7 +237,11 @@ fn first_fluid_fast_cycle_loads_the_solid_with_the_fluid_pressure() {
     };
     let mut c = CouplingCycle::new(s, f, cfg).unwrap();
     let r = c.step().unwrap();
-    assert!(matches!(r.subcycling, Subcycling::Fluid(_)), "{:?}", r.subcycling);
+    assert!(
+        matches!(r.subcycling, Subcycling::Fluid(_)),
+        "{:?}",
+        r.subcycling
+    );
     // the solid's first step held the fluid's pressure × A (A = 1 m): impulse 250 × 0.1
     assert!(
         (c.solid.impulse - 250.0 * 0.1).abs() < 1e-12,
