@@ -996,6 +996,12 @@ impl FluidModel for LatticeFluid {
             self.created += upd.mass_created;
             self.lost += upd.mass_lost;
             self.faces = Some(c);
+            // the crack grew or shrank: the per-segment forces of the last step belong to the
+            // old faces; evaluate them on the new ones so that `loads` matches the geometry
+            let nseg = self.stations.saturating_sub(1);
+            if self.seg_forces.iter().any(|f| f.len() != nseg) {
+                self.evaluate_forces()?;
+            }
         }
         Ok(())
     }
@@ -1064,8 +1070,11 @@ impl FluidModel for LatticeFluid {
                 reason: "the boundary lacks the lattice's crack",
             });
         };
-        let nseg = self.stations - 1;
-        if l.upper.len() != nseg || l.lower.len() != nseg {
+        let nseg = self.stations.saturating_sub(1);
+        if l.upper.len() != nseg
+            || l.lower.len() != nseg
+            || self.seg_forces.iter().any(|f| f.len() != nseg)
+        {
             return Err(LatticeError::Faces {
                 crack: ci,
                 reason: "faces changed since the last geometry update",

@@ -525,3 +525,33 @@ fn in_a_coupling_cycle_the_lattice_clock_and_injected_volume_follow_the_cycle() 
     let l = c.solid.loads.as_ref().unwrap();
     assert!(l.cracks[0].upper.iter().all(|t| t[1].abs() < 1e3));
 }
+
+/// A crack that grew between two lattice steps (an insertion in the solid step): the fluid takes
+/// the longer faces and is asked for loads before it steps again. The loads must match the new
+/// faces: one finite traction per segment of the new faces. Before the fix the per-segment forces of the old faces were indexed with the new count
+/// (index out of bounds, a panic).
+#[test]
+fn loads_follow_faces_that_grew_since_the_last_step() {
+    let region = Region {
+        origin: [0.0, 0.0],
+        size: [8e-3, 2.1e-3],
+    };
+    let mut f = LatticeFluid::new(config(region)).unwrap();
+    let a = slot([1.0e-3, 1.03e-3], 5.0e-3, 0.6e-3, 20, 0.0, 0.0);
+    f.update_geometry(&a, &step0()).unwrap();
+    for _ in 0..50 {
+        f.advance(DT, 0.0).unwrap();
+    }
+    // the same slot with two more segments (the crack tips moved on by one segment each)
+    let b = slot([0.75e-3, 1.03e-3], 5.5e-3, 0.6e-3, 22, 0.0, 0.0);
+    f.update_geometry(&b, &step0()).unwrap();
+    let l = f.loads(&b).unwrap();
+    assert_eq!(l.cracks[0].upper.len(), 22);
+    assert_eq!(l.cracks[0].lower.len(), 22);
+    assert!(
+        l.cracks[0]
+            .upper
+            .iter()
+            .all(|t| t[0].is_finite() && t[1].is_finite())
+    );
+}
