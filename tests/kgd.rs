@@ -1,9 +1,10 @@
 //! KGD scene builder: typed errors for bad input, thread-count independence, and the shut-in
 //! arrest against the analytic arrest reference.
 //!
-//! The injection-phase errors against the universal solution (scenes A and B) are measured by the
-//! scene runs and reported in docs/validation/scenes.md; they do not meet the 3 % yet, so
-//! no test here claims that agreement.
+//! Against the universal solution: the default tier checks scene A (4 s, h = 1.6 mm) for w(0),
+//! p(0) and the slopes at the bounds (its ℓ is 3–7 % long there); the slow tier
+//! (`--features slow-tests`, 6 min) checks the full criterion on the shipped scene A run
+//! to 16 s, scene B and the seed's Table 1 (docs/validation/scenes.md has every figure).
 
 use hydrofrac::SceneError;
 use hydrofrac::kgd::{KgdError, KgdScene};
@@ -264,7 +265,8 @@ fn station_cells_run_past_breakdown_without_stabilisation() {
 
 /// After shut-in the fluid redistributes and the crack arrests (hydrofrac-analytic
 /// `shut_in_arrest`: K_I = K_Ic, uniform pressure, Sneddon shape, for the fluid volume held).
-/// Scene B's law at h = 1.6 mm (ℓ_ch = 11.8 h), shut in at 2 s, run to 4 s.
+/// `scenes/shutin_b.toml` (scene B's gel with σ_c = 4.55 kPa) at h = 1.6 mm (ℓ_ch = 11.8 h),
+/// shut in at 2 s, run to 4 s.
 ///
 /// Tolerances: at rest there is no flow, so the pressure must be uniform (1 %) and the fluid
 /// volume constant (1e-5: the compressibility 2.2e-10 1/Pa × a 1 kPa change is 2e-7). The arrest
