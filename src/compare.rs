@@ -5,6 +5,11 @@ pub fn relative_error(sim: f64, reference: f64) -> f64 {
     (sim - reference) / reference.abs()
 }
 
+/// Component-wise [`relative_error`] of (ℓ, w(0), p(0))-like triples.
+pub fn relative_errors(sim: &[f64; 3], reference: &[f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| relative_error(sim[i], reference[i]))
+}
+
 /// Least-squares slope of log(y) against log(x) over the pairs with x, y > 0, or `None`
 /// if fewer than two such pairs (or all x equal).
 ///

@@ -44,7 +44,7 @@
 //!   an equivalent crack lies.
 
 use crate::SceneError;
-use crate::compare::{log_log_slope, relative_error};
+use crate::compare::{log_log_slope, relative_errors};
 use crate::output::{CsvTable, LinePlot, Series, SeriesStyle, VtkField, write_text, write_vtk};
 use crate::scene::{FluidKind, SceneSpec};
 use hydrofrac_analytic::{KgdParams, KgdSolution, shut_in_arrest};
@@ -297,14 +297,7 @@ impl KgdScene {
         let e_prime = spec.plane_strain_modulus();
         let k_ic = spec.fracture_toughness();
         let q0 = spec.injection.rate;
-        let params = KgdParams::new(
-            s.young_modulus,
-            s.poisson_ratio,
-            spec.fluid.viscosity,
-            k_ic,
-            q0,
-        )?;
-        let reference = KgdSolution::new(params)?;
+        let reference = universal_reference(spec)?;
         // the crack must fit: the longest it gets is ℓ at shut-in, or the arrest length after
         let t_end = spec.run.end_time;
         let t_inj = spec.injection.shut_in_time.min(t_end);
@@ -928,7 +921,7 @@ impl KgdScene {
             let r = self.reference.inlet(s.t)?;
             let sim = [s.half_length, s.inlet_aperture, s.inlet_pressure];
             let reference = [r.length, r.opening, r.pressure];
-            let error = [0, 1, 2].map(|i| relative_error(sim[i], reference[i]));
+            let error = relative_errors(&sim, &reference);
             comparisons.push(Comparison {
                 t: s.t,
                 sim,
@@ -998,8 +991,7 @@ impl KgdScene {
                 let par = self.reference.params();
                 let (m, k) = (par.m_vertex(c.t)?, par.k_vertex(c.t)?);
                 let err = |v: hydrofrac_analytic::Scales| {
-                    let r = [v.length, v.opening, v.pressure];
-                    [0, 1, 2].map(|i| relative_error(c.sim[i], r[i]))
+                    relative_errors(&c.sim, &[v.length, v.opening, v.pressure])
                 };
                 Some((c.t, err(m), err(k)))
             }
@@ -1046,7 +1038,7 @@ impl KgdScene {
         )?;
         let reference = [arrest.length, arrest.centre_opening, arrest.pressure];
         let sim = [last.half_length, last.inlet_aperture, last.inlet_pressure];
-        let error = [0, 1, 2].map(|i| relative_error(sim[i], reference[i]));
+        let error = relative_errors(&sim, &reference);
         let arrest_time = self
             .history
             .iter()
@@ -1129,11 +1121,17 @@ impl KgdScene {
             "ref_inlet_aperture_m",
             "ref_inlet_pressure_pa",
         ]);
-        // reference columns: the universal solution while injecting, the arrest state after
-        // shut-in (the state the fracture tends to, not a transient)
-        let arrest = summary.shut_in.map(|c| (c.shut_in_time, c.reference));
+        // reference columns: the universal solution while injecting, the arrest state
+        // (ℓ_a, w(0), p; uniform pressure, Sneddon opening) after shut-in — the state the
+        // fracture tends to, not a transient
+        let arrest_at = |t: f64| {
+            summary
+                .shut_in
+                .filter(|c| t > c.shut_in_time)
+                .map(|c| c.reference)
+        };
         for s in &self.history {
-            let r = if let Some((_, r)) = arrest.filter(|(t_s, _)| s.t > *t_s) {
+            let r = if let Some(r) = arrest_at(s.t) {
                 r
             } else if s.t > 0.0 {
                 let r = self.reference.inlet(s.t)?;
@@ -1173,11 +1171,8 @@ impl KgdScene {
             "ref_opening_m",
             "ref_pressure_pa",
         ]);
-        // the reference: the universal solution while injecting; after shut-in the arrest
-        // state (uniform pressure, Sneddon opening w(0)√(1 − x²/ℓ_a²))
-        let arrest = summary.shut_in.map(|c| (c.shut_in_time, c.reference));
         for pr in &self.profiles {
-            let after = arrest.filter(|(t_s, _)| pr.t > *t_s).map(|(_, r)| r);
+            let after = arrest_at(pr.t);
             let l = match after {
                 Some(r) => r[0],
                 None => self.reference.length(pr.t)?,
@@ -1382,6 +1377,18 @@ impl KgdScene {
     }
 }
 
+/// The universal KGD solution at the scene's K (its solid, fluid viscosity, toughness and rate).
+fn universal_reference(spec: &SceneSpec) -> Result<KgdSolution, KgdError> {
+    let params = KgdParams::new(
+        spec.solid.young_modulus,
+        spec.solid.poisson_ratio,
+        spec.fluid.viscosity,
+        spec.fracture_toughness(),
+        spec.injection.rate,
+    )?;
+    Ok(KgdSolution::new(params)?)
+}
+
 /// Relative pressure excursion δp/p0 the lattice is asked to hold in [`lattice_budget`] (1 %,
 /// lbm.md §1.4: the weakly compressible lattice stores δp/p0 of the volume).
 pub const LATTICE_EXCURSION_TARGET: f64 = 0.01;
@@ -1402,14 +1409,7 @@ pub fn lattice_budget(
 ) -> Result<hydrofrac_coupling::lattice::ExcursionBudget, KgdError> {
     use hydrofrac_coupling::lattice::{LatticeConfig, Region};
     spec.validate()?;
-    let params = KgdParams::new(
-        spec.solid.young_modulus,
-        spec.solid.poisson_ratio,
-        spec.fluid.viscosity,
-        spec.fracture_toughness(),
-        spec.injection.rate,
-    )?;
-    let reference = KgdSolution::new(params)?;
+    let reference = universal_reference(spec)?;
     let t_end = spec.run.end_time.min(spec.injection.shut_in_time);
     let at_end = reference.inlet(t_end)?;
     let at_quarter = reference.inlet(0.25 * t_end)?;

@@ -348,20 +348,7 @@ fn scene_a_opening_pressure_and_slopes_follow_the_universal_solution() {
             c.error[2]
         );
     }
-    let target = [2.0 / 3.0, 1.0 / 3.0, -1.0 / 3.0];
-    let bound = [0.04, 0.04, 0.06];
-    for i in 0..3 {
-        assert!(
-            (summary.slopes[i] - target[i]).abs() < bound[i],
-            "slope {i}: {}",
-            summary.slopes[i]
-        );
-    }
-    assert!(
-        summary.max_balance < 1e-6,
-        "balance {}",
-        summary.max_balance
-    );
+    assert_slopes_and_balance(&s.name, &summary);
 }
 
 /// Runs a shipped scene file and checks the criterion against the universal solution at
@@ -387,19 +374,25 @@ fn assert_scene_follows_universal_solution(text: &str) {
             .map(|c| c.error)
             .collect::<Vec<_>>()
     );
+    assert_slopes_and_balance(&s.name, &summary);
+}
+
+/// The slope and balance bounds: least-squares log–log slopes of ℓ, w(0), p(0) within
+/// 0.04, 0.04, 0.06 of 2/3, 1/3, −1/3 (the viscosity-scaled exponents of the universal
+/// solution); fluid volume balance 1e-6 (the finite volumes are conservative).
+fn assert_slopes_and_balance(name: &str, summary: &hydrofrac::kgd::Summary) {
     let target = [2.0 / 3.0, 1.0 / 3.0, -1.0 / 3.0];
     let bound = [0.04, 0.04, 0.06];
     for i in 0..3 {
         assert!(
             (summary.slopes[i] - target[i]).abs() < bound[i],
-            "{}: slope {i} = {}",
-            s.name,
+            "{name}: slope {i} = {}",
             summary.slopes[i]
         );
     }
     assert!(
         summary.max_balance < 1e-6,
-        "balance {}",
+        "{name}: balance {}",
         summary.max_balance
     );
 }

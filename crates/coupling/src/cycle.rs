@@ -77,7 +77,7 @@ pub struct CouplingCycle<S: SolidModel, F: FluidModel> {
     cfg: CycleConfig,
     time: f64,
     loads_next: Option<FaceLoads>,
-    /// Whether the fluid has been handed faces (`update_geometry`) at least once.
+    /// Whether a cycle has run (after one, the fluid has been handed faces).
     fluid_has_faces: bool,
     injected: f64,
     impulse: [f64; 2],
@@ -189,7 +189,6 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             self.fluid
                 .update_geometry(&pred, &FluidStep { dt, response_time2 })
                 .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
-            self.fluid_has_faces = true;
             self.fluid
                 .advance(dt, q)
                 .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
@@ -237,7 +236,6 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
                         },
                     )
                     .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
-                self.fluid_has_faces = true;
             }
             let loads = match self.loads_next.take() {
                 Some(l) if l.cracks.len() == start.cracks.len() => l,
@@ -274,7 +272,6 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
                         },
                     )
                     .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
-                self.fluid_has_faces = true;
                 self.fluid
                     .advance(h, q)
                     .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
@@ -297,6 +294,8 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             self.loads_next = avg;
             (dt, Subcycling::Fluid(n))
         };
+        // either branch handed the fluid faces at least once
+        self.fluid_has_faces = true;
         self.time = t0 + dt;
         self.impulse[0] += impulse[0];
         self.impulse[1] += impulse[1];

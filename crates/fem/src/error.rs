@@ -142,6 +142,19 @@ pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, FemEr
     }
 }
 
+/// Checks that an array `field` has exactly `expected` entries.
+pub(crate) fn length(field: &'static str, len: usize, expected: usize) -> Result<(), FemError> {
+    if len == expected {
+        Ok(())
+    } else {
+        Err(FemError::Length {
+            field,
+            len,
+            expected,
+        })
+    }
+}
+
 /// Checks that `value` is finite.
 pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, FemError> {
     if value.is_finite() {

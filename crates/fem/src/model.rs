@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::cohesive::{self, CohesiveLaw};
 use crate::element;
-use crate::error::{FemError, finite, non_negative, positive};
+use crate::error::{FemError, finite, length, non_negative, positive};
 use crate::kernel::{Geometry, Simd, TileKernel};
 use crate::material::ElasticMaterial;
 use crate::strength::StrengthField;
@@ -821,13 +821,7 @@ impl<L: CohesiveLaw> Model<L> {
     pub fn rekick_load_change(&mut self, f_before: &[f64], dt: f64) -> Result<(), FemError> {
         non_negative("dt", dt)?;
         let n = 2 * self.num_nodes();
-        if f_before.len() != n {
-            return Err(FemError::Length {
-                field: "f_before",
-                len: f_before.len(),
-                expected: n,
-            });
-        }
+        length("f_before", f_before.len(), n)?;
         let h = 0.5 * dt;
         let denom = 1.0 + h * self.mass_damping;
         let mut absorbing: Vec<usize> = self.absorb.iter().map(|&(a, _)| a as usize).collect();
@@ -892,20 +886,8 @@ impl<L: CohesiveLaw> Model<L> {
     /// Sets the displacement and velocity (initial conditions); resets the energy origin.
     pub fn set_state(&mut self, u: &[f64], v: &[f64]) -> Result<(), FemError> {
         let n = 2 * self.num_nodes();
-        if u.len() != n {
-            return Err(FemError::Length {
-                field: "u",
-                len: u.len(),
-                expected: n,
-            });
-        }
-        if v.len() != n {
-            return Err(FemError::Length {
-                field: "v",
-                len: v.len(),
-                expected: n,
-            });
-        }
+        length("u", u.len(), n)?;
+        length("v", v.len(), n)?;
         for (&a, &b) in u.iter().zip(v) {
             finite("u", a)?;
             finite("v", b)?;
