@@ -46,9 +46,11 @@
 use crate::SceneError;
 use crate::compare::{log_log_slope, relative_errors};
 use crate::output::{CsvTable, LinePlot, Series, SeriesStyle, VtkField, write_text, write_vtk};
-use crate::scene::{FluidKind, SceneSpec};
+use crate::scene::{FluidKind, LatticeCollision, SceneSpec};
+use crate::scene_fluid::SceneFluid;
 use hydrofrac_analytic::{KgdParams, KgdSolution, shut_in_arrest};
 use hydrofrac_coupling::fem::{FemAdapterError, FemSolid};
+use hydrofrac_coupling::lattice::{LatticeConfig, LatticeFluid, Region};
 use hydrofrac_coupling::lubrication::{LubricationAdapterError, LubricationFluid};
 use hydrofrac_coupling::{
     CouplingCycle, CouplingError, CycleConfig, InjectionSchedule, LoadInterpolation,
@@ -57,7 +59,7 @@ use hydrofrac_coupling::{
 use hydrofrac_fem::{
     Constraint, Dof, ExtrinsicOptions, FemError, InsertionCriterion, Model, StrengthField,
 };
-use hydrofrac_lubrication::{CellState, Fluid, FrontModel, StabilisationKind};
+use hydrofrac_lubrication::{Fluid, FrontModel, StabilisationKind};
 use hydrofrac_ppr::{PprLaw, PprParameters};
 use hydrofrac_topo::generate::GradedRectangle;
 use hydrofrac_topo::{FacetId, FacetKind, TopoError};
@@ -82,19 +84,23 @@ pub enum KgdError {
         /// Why.
         why: &'static str,
     },
-    /// `fluid.model = "lattice"`: the KGD builder does not couple the lattice fluid yet; the
-    /// message says what a lattice run of this scene would cost ([`lattice_budget`]).
+    /// `fluid.model = "lattice"` at a cost above `lattice.max_steps` (or at pressures the
+    /// lattice cannot hold at the configured cell size): refused before anything is allocated;
+    /// the message says what a lattice run of this scene would cost ([`lattice_budget`]).
     #[error(
-        "scene key `fluid.model` = \"lattice\": the KGD builder runs the lubrication fluid only \
-         (its lattice coupling is not built yet); at this scene's pressures a lattice run \
-         would need: {budget}"
+        "scene key `fluid.model` = \"lattice\": {reason}; at this scene's pressures a lattice \
+         run needs: {budget} (refused before the first step; `lattice.max_steps` = {limit:.1e})"
     )]
-    LatticeNotCoupled {
+    LatticeTooExpensive {
+        /// Why the configured lattice was refused.
+        reason: String,
         /// The lattice cost of the scene ([`lattice_budget`]).
         budget: hydrofrac_coupling::lattice::ExcursionBudget,
+        /// The scene's step limit `lattice.max_steps`.
+        limit: f64,
     },
-    /// The lattice cost could not be estimated.
-    #[error("lattice estimate: {0}")]
+    /// The lattice fluid could not be built or estimated.
+    #[error("lattice: {0}")]
     Lattice(#[from] hydrofrac_coupling::lattice::LatticeError),
     /// A scene this builder does not run.
     #[error("scene key `{key}`: {reason}")]
@@ -164,6 +170,18 @@ pub struct Sample {
     pub energy_residual: f64,
     /// Cohesive elements inserted.
     pub cohesives: usize,
+    /// Lattice fluid: largest Mach number so far (NaN for the lubrication fluid).
+    pub max_mach: f64,
+    /// Lattice fluid: largest |δp|/p0 so far (NaN for the lubrication fluid).
+    pub max_dp_over_p0: f64,
+    /// Lattice fluid: volume its weak compressibility stores, ΔΣδp/p0 Δx² (m²; NaN otherwise).
+    pub lattice_storage: f64,
+    /// Lattice fluid: volume of the vapour-filled lag added by the cavitation floor (m²; NaN
+    /// otherwise).
+    pub cavitated: f64,
+    /// Lattice fluid: fluid held by fully solid cells (m²; 0 when the rock holds none; NaN
+    /// otherwise).
+    pub in_solid_cells: f64,
 }
 
 /// Opening and pressure along the crack at one time.
@@ -216,6 +234,32 @@ pub struct ShutInCheck {
     pub pressure_spread: f64,
 }
 
+/// The lattice fluid's checks over a run (`fluid.model = "lattice"`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatticeReport {
+    /// Cell size Δx (m).
+    pub dx: f64,
+    /// Lattice step Δt (s).
+    pub dt: f64,
+    /// Relaxation time τ.
+    pub tau: f64,
+    /// Grid size (cells).
+    pub grid: (usize, usize),
+    /// Largest Mach number over the run.
+    pub max_mach: f64,
+    /// Largest |δp|/p0 over the run.
+    pub max_dp_over_p0: f64,
+    /// At the end, ÷ injected volume: the weakly compressible lattice's storage ΔΣδp/p0 Δx².
+    pub storage: f64,
+    /// At the end, ÷ injected volume: the vapour-filled lag added by the cavitation floor.
+    pub cavitated: f64,
+    /// Largest fluid in fully solid cells ÷ injected volume over the run.
+    pub max_in_solid_cells: f64,
+    /// Worst relative force and moment mismatch between the lattice's face forces and the
+    /// loads handed to the solid.
+    pub worst_transfer: (f64, f64),
+}
+
 /// What a finished run measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
@@ -248,6 +292,8 @@ pub struct Summary {
     pub h: f64,
     /// The arrest after shut-in (scenes that shut in before their end time).
     pub shut_in: Option<ShutInCheck>,
+    /// The lattice's own checks (lattice scenes only).
+    pub lattice: Option<LatticeReport>,
     /// The last comparison against the two vertex solutions instead of the universal one:
     /// (t, relative errors of ℓ, w(0), p(0) against the M vertex (K = 0), against the K vertex
     /// (M = 0)) — how far the scene is from either limit.
@@ -260,7 +306,7 @@ pub struct KgdScene {
     pub spec: SceneSpec,
     /// The universal reference at the scene's K.
     pub reference: KgdSolution,
-    cycle: CouplingCycle<FemSolid<PprLaw>, LubricationFluid>,
+    cycle: CouplingCycle<FemSolid<PprLaw>, SceneFluid>,
     sigma0: f64,
     h: f64,
     elements: usize,
@@ -288,11 +334,12 @@ impl KgdScene {
     /// Builds the scene (mesh, solid, fluid, reference). Errors name the offending key.
     pub fn new(spec: &SceneSpec) -> Result<Self, KgdError> {
         spec.validate()?;
-        if spec.fluid.model == FluidKind::Lattice {
-            return Err(KgdError::LatticeNotCoupled {
-                budget: lattice_budget(spec)?,
-            });
-        }
+        // a lattice scene is priced before anything is allocated
+        let lattice_cfg = if spec.fluid.model == FluidKind::Lattice {
+            Some(lattice_config(spec)?)
+        } else {
+            None
+        };
         let s = &spec.solid;
         let e_prime = spec.plane_strain_modulus();
         let k_ic = spec.fracture_toughness();
@@ -455,33 +502,29 @@ impl KgdScene {
             solid
         };
         let dt_solid = solid.stable_time_step();
-        let fluid = Fluid::new(spec.fluid.viscosity, spec.fluid.compressibility, sigma0)
-            .map_err(|e| KgdError::Fluid(e.into()))?;
-        let max_step = spec.numerics.fluid_step_ratio * dt_solid;
-        let front = if spec.numerics.fluid_lag {
-            FrontModel::Lag {
-                cavitation_pressure: spec.numerics.cavitation_pressure,
-            }
-        } else if spec.numerics.tip_lag {
-            FrontModel::TipLag {
-                cavitation_pressure: spec.numerics.cavitation_pressure,
-            }
-        } else {
-            FrontModel::ZeroLag
-        };
-        let fluid = LubricationFluid::new(fluid, front, max_step, false)?
-            .with_station_cells(spec.numerics.station_cells)
-            .with_pressure_stabilisation(spec.numerics.pressure_stabilisation)
-            .with_stabilisation_kind(if spec.numerics.fourth_difference_stabilisation {
-                StabilisationKind::FourthDifference
-            } else {
-                StabilisationKind::Jump
-            })
-            .fill_initial_crack(p_w + sigma0);
         let schedule = if spec.injection.shut_in_time < t_end {
             InjectionSchedule::constant_then_shut_in(q0, spec.injection.shut_in_time)?
         } else {
             InjectionSchedule::constant(q0)?
+        };
+        let (fluid, max_step, lockstep) = match lattice_cfg {
+            None => {
+                let (fluid, max_step) = lubrication_fluid(spec, dt_solid, p_w)?;
+                (
+                    SceneFluid::Lubrication(Box::new(fluid)),
+                    max_step,
+                    spec.numerics.lockstep,
+                )
+            }
+            Some(mut lc) => {
+                lc.initial_pressure = p_w + sigma0;
+                let fluid = LatticeFluid::new(lc)?;
+                // the FEM steps at the lattice step, one solid step per lattice step (the
+                // lattice's artificial compressibility cannot wait for a held-load subcycle:
+                // docs/validation/lattice.md)
+                let dt = fluid.units().dt();
+                (SceneFluid::Lattice(Box::new(fluid)), dt, true)
+            }
         };
         let cfg = CycleConfig {
             max_step,
@@ -489,7 +532,7 @@ impl KgdScene {
             pressure_reference: PressureReference::Absolute,
             load_interpolation: LoadInterpolation::Hold,
         };
-        let cycle = CouplingCycle::new(solid, fluid, cfg)?.with_lockstep(spec.numerics.lockstep);
+        let cycle = CouplingCycle::new(solid, fluid, cfg)?.with_lockstep(lockstep);
         Ok(Self {
             spec: spec.clone(),
             reference,
@@ -588,7 +631,10 @@ impl KgdScene {
         }
         let b = self.cycle.solid.boundary();
         let ns = b.cracks.first().map(|c| c.upper.len()).unwrap_or(0);
-        let fl = &self.cycle.fluid;
+        // the per-step log reads the lubrication fluid's internals
+        let Some(fl) = self.cycle.fluid.lubrication() else {
+            return;
+        };
         let (nf, pc, fv) = fl
             .solver()
             .map(|sv| {
@@ -664,13 +710,13 @@ impl KgdScene {
         self.elements
     }
     /// The coupling cycle.
-    pub fn cycle(&self) -> &CouplingCycle<FemSolid<PprLaw>, LubricationFluid> {
+    pub fn cycle(&self) -> &CouplingCycle<FemSolid<PprLaw>, SceneFluid> {
         &self.cycle
     }
 
     /// The coupling cycle, mutable (benches, diagnostics): stepping it directly advances the
     /// scene without recording history, profiles or outputs.
-    pub fn cycle_mut(&mut self) -> &mut CouplingCycle<FemSolid<PprLaw>, LubricationFluid> {
+    pub fn cycle_mut(&mut self) -> &mut CouplingCycle<FemSolid<PprLaw>, SceneFluid> {
         &mut self.cycle
     }
 
@@ -695,11 +741,7 @@ impl KgdScene {
             t: smp.t,
             ..Profile::default()
         };
-        let (Some(c), Some(ws), Some(sv)) = (
-            b.cracks.first(),
-            solid.well_station(),
-            self.cycle.fluid.solver(),
-        ) else {
+        let (Some(c), Some(ws)) = (b.cracks.first(), solid.well_station()) else {
             return (smp, prof);
         };
         let x0 = model.mesh().coordinates();
@@ -710,39 +752,17 @@ impl KgdScene {
         let w: Vec<f64> = (0..m)
             .map(|k| dir * (c.upper.positions[k][1] - c.lower.positions[k][1]))
             .collect();
-        // the fluid's stations may lag the solid's by the facets inserted since its last step:
-        // place them by arc length from the well (the path is straight and fixed, y = 0)
-        let st = &sv.config().stations;
-        let (kw, cell_well) = match sv.config().well {
-            hydrofrac_lubrication::Well::Station(k) => (k, false),
-            hydrofrac_lubrication::Well::Cell(k) => (k, true),
-            _ => (0, false),
+        let (p, inlet, front) = match &self.cycle.fluid {
+            SceneFluid::Lubrication(f) => {
+                let Some(sv) = f.solver() else {
+                    return (smp, prof);
+                };
+                self.lubrication_pressures(sv, &xs, ws, &mut smp)
+            }
+            SceneFluid::Lattice(f) => self.lattice_pressures(f, c, &xs, ws, &mut smp),
         };
-        // the fluid's pressure nodes (arc lengths) and values: the cell boundaries with the
-        // interpolated station pressures, or, with station-centred cells, the cell centres
-        let (nodes, vals): (&[f64], Vec<f64>) = if cell_well {
-            (sv.cell_centres(), sv.cell_pressures().to_vec())
-        } else {
-            (st, sv.station_pressures())
-        };
-        let rel: Vec<f64> = nodes.iter().map(|s| s - nodes[kw]).collect();
-        let p: Vec<f64> = xs
-            .iter()
-            .map(|&x| {
-                let d = x - xs[ws];
-                match rel.iter().position(|&r| r >= d - 1e-12 * self.h) {
-                    Some(0) if (rel[0] - d).abs() > 1e-9 * self.h => f64::NAN,
-                    Some(i) if (rel[i] - d).abs() <= 1e-9 * self.h => vals[i] - self.sigma0,
-                    Some(i) => {
-                        let th = (d - rel[i - 1]) / (rel[i] - rel[i - 1]);
-                        vals[i - 1] + th * (vals[i] - vals[i - 1]) - self.sigma0
-                    }
-                    None => f64::NAN,
-                }
-            })
-            .collect();
+        smp.inlet_pressure = inlet;
         smp.inlet_aperture = w[ws];
-        smp.inlet_pressure = vals[kw] - self.sigma0;
         // the two wings: stations ws → 0 and ws → m−1
         let wings: [Vec<usize>; 2] = [(0..=ws).rev().collect(), (ws..m).collect()];
         let w_min = 0.02 * w[ws].max(0.0);
@@ -794,16 +814,68 @@ impl KgdScene {
                 }
             }
         }
-        // fluid front from the solver's arc lengths
-        let (f0, f1) = sv.fronts();
-        let ff = [
-            f0.map(|s| nodes[kw] - s).unwrap_or(0.0),
-            f1.map(|s| s - nodes[kw]).unwrap_or(0.0),
-        ];
         smp.half_length = 0.5 * (tip[0] + tip[1]);
         smp.cohesive_tip = 0.5 * (coh[0] + coh[1]);
         smp.damaged_front = 0.5 * (dmg[0] + dmg[1]);
-        smp.fluid_front = 0.5 * (ff[0] + ff[1]);
+        smp.fluid_front = 0.5 * (front[0] + front[1]);
+        let mut vol = 0.0;
+        for k in 0..m - 1 {
+            vol += 0.5 * (w[k] + w[k + 1]) * (xs[k + 1] - xs[k]).abs();
+        }
+        smp.solid_volume = vol;
+        prof.x = xs;
+        prof.opening = w;
+        prof.pressure = p;
+        (smp, prof)
+    }
+
+    /// Net pressures of the lubrication fluid at the solid's stations `xs` (NaN where it
+    /// has none), the net inlet pressure and the two wings' fluid fronts; fills the fluid's
+    /// volume accounts of `smp`.
+    fn lubrication_pressures(
+        &self,
+        sv: &hydrofrac_lubrication::LubricationSolver,
+        xs: &[f64],
+        ws: usize,
+        smp: &mut Sample,
+    ) -> (Vec<f64>, f64, [f64; 2]) {
+        // the fluid's stations may lag the solid's by the facets inserted since its last step:
+        // place them by arc length from the well (the path is straight and fixed, y = 0)
+        let st = &sv.config().stations;
+        let (kw, cell_well) = match sv.config().well {
+            hydrofrac_lubrication::Well::Station(k) => (k, false),
+            hydrofrac_lubrication::Well::Cell(k) => (k, true),
+            _ => (0, false),
+        };
+        // the fluid's pressure nodes (arc lengths) and values: the cell boundaries with the
+        // interpolated station pressures, or, with station-centred cells, the cell centres
+        let (nodes, vals): (&[f64], Vec<f64>) = if cell_well {
+            (sv.cell_centres(), sv.cell_pressures().to_vec())
+        } else {
+            (st, sv.station_pressures())
+        };
+        let rel: Vec<f64> = nodes.iter().map(|s| s - nodes[kw]).collect();
+        let p: Vec<f64> = xs
+            .iter()
+            .map(|&x| {
+                let d = x - xs[ws];
+                match rel.iter().position(|&r| r >= d - 1e-12 * self.h) {
+                    Some(0) if (rel[0] - d).abs() > 1e-9 * self.h => f64::NAN,
+                    Some(i) if (rel[i] - d).abs() <= 1e-9 * self.h => vals[i] - self.sigma0,
+                    Some(i) => {
+                        let th = (d - rel[i - 1]) / (rel[i] - rel[i - 1]);
+                        vals[i - 1] + th * (vals[i] - vals[i - 1]) - self.sigma0
+                    }
+                    None => f64::NAN,
+                }
+            })
+            .collect();
+        // fluid front from the solver's arc lengths
+        let (f0, f1) = sv.fronts();
+        let front = [
+            f0.map(|s| nodes[kw] - s).unwrap_or(0.0),
+            f1.map(|s| s - nodes[kw]).unwrap_or(0.0),
+        ];
         let bal = sv.balance();
         smp.fracture_volume = bal.fracture_volume;
         smp.balance = if bal.injected > 0.0 {
@@ -812,20 +884,70 @@ impl KgdScene {
         } else {
             0.0
         };
-        let mut vol = 0.0;
-        for k in 0..m - 1 {
-            vol += 0.5 * (w[k] + w[k + 1]) * (xs[k + 1] - xs[k]).abs();
+        for v in [
+            &mut smp.max_mach,
+            &mut smp.max_dp_over_p0,
+            &mut smp.lattice_storage,
+            &mut smp.cavitated,
+            &mut smp.in_solid_cells,
+        ] {
+            *v = f64::NAN;
         }
-        smp.solid_volume = vol;
-        let _ = sv
-            .cell_states()
+        (p, vals[kw] - self.sigma0, front)
+    }
+
+    /// Net pressures of the lattice at the mid-points of the solid's stations (NaN where the
+    /// cell there is solid), the net inlet pressure (at the well station) and the two wings'
+    /// fluid fronts (the outermost station whose cell holds liquid, i.e. lies above the
+    /// cavitation floor); fills the lattice's volume accounts and limits of `smp`.
+    fn lattice_pressures(
+        &self,
+        lf: &LatticeFluid,
+        c: &hydrofrac_coupling::CrackFaces,
+        xs: &[f64],
+        ws: usize,
+        smp: &mut Sample,
+    ) -> (Vec<f64>, f64, [f64; 2]) {
+        let m = xs.len();
+        let p: Vec<f64> = (0..m)
+            .map(|k| {
+                let (u, l) = (c.upper.positions[k], c.lower.positions[k]);
+                lf.pressure_at([0.5 * (u[0] + l[0]), 0.5 * (u[1] + l[1])])
+                    .map_or(f64::NAN, |p| p - self.sigma0)
+            })
+            .collect();
+        let floor = lf.config().cavitation_pressure;
+        let wet = |k: usize| {
+            p[k].is_finite()
+                && floor.is_none_or(|pc| p[k] + self.sigma0 - pc > 0.05 * (self.sigma0 - pc).abs())
+        };
+        let mut front = [0.0; 2];
+        for (side, idx) in [(0..=ws).rev().collect::<Vec<_>>(), (ws..m).collect()]
             .iter()
-            .filter(|s| **s == CellState::Wet)
-            .count();
-        prof.x = xs;
-        prof.opening = w;
-        prof.pressure = p;
-        (smp, prof)
+            .enumerate()
+        {
+            for &k in idx {
+                if !wet(k) {
+                    break;
+                }
+                front[side] = (xs[k] - xs[ws]).abs();
+            }
+        }
+        let bal = lf.balance();
+        smp.fracture_volume = bal.crack_volume;
+        smp.balance = if bal.injected > 0.0 {
+            -bal.residual() / bal.injected
+        } else {
+            0.0
+        };
+        let mon = lf.monitor();
+        smp.max_mach = mon.max_mach;
+        smp.max_dp_over_p0 = mon.max_dp_over_p0;
+        smp.lattice_storage = bal.storage;
+        smp.cavitated = bal.cavitated;
+        smp.in_solid_cells = bal.in_solid_cells;
+        let inlet = p[ws];
+        (p, inlet, front)
     }
 
     fn snapshot(&self) -> VtkSnapshot {
@@ -997,7 +1119,34 @@ impl KgdScene {
             }
             None => None,
         };
+        let lattice = self.cycle.fluid.lattice().map(|lf| {
+            let u = lf.units();
+            let last = self.history.last();
+            let per_injected = |v: f64| match last {
+                Some(s) if s.injected > 0.0 => v / s.injected,
+                _ => f64::NAN,
+            };
+            let mon = lf.monitor();
+            LatticeReport {
+                dx: u.dx(),
+                dt: u.dt(),
+                tau: u.tau(),
+                grid: (lf.cost().nx, lf.cost().ny),
+                max_mach: mon.max_mach,
+                max_dp_over_p0: mon.max_dp_over_p0,
+                storage: per_injected(last.map_or(f64::NAN, |s| s.lattice_storage)),
+                cavitated: per_injected(last.map_or(f64::NAN, |s| s.cavitated)),
+                max_in_solid_cells: self
+                    .history
+                    .iter()
+                    .filter(|s| s.injected > 0.0)
+                    .map(|s| s.in_solid_cells.abs() / s.injected)
+                    .fold(0.0, f64::max),
+                worst_transfer: lf.worst_transfer(),
+            }
+        });
         Ok(Summary {
+            lattice,
             shut_in,
             vertices,
             comparisons,
@@ -1120,6 +1269,11 @@ impl KgdScene {
             "ref_half_length_m",
             "ref_inlet_aperture_m",
             "ref_inlet_pressure_pa",
+            "max_mach",
+            "max_dp_over_p0",
+            "lattice_storage_m2",
+            "cavitated_m2",
+            "in_solid_cells_m2",
         ]);
         // reference columns: the universal solution while injecting, the arrest state
         // (ℓ_a, w(0), p; uniform pressure, Sneddon opening) after shut-in — the state the
@@ -1160,6 +1314,11 @@ impl KgdScene {
                 r[0],
                 r[1],
                 r[2],
+                s.max_mach,
+                s.max_dp_over_p0,
+                s.lattice_storage,
+                s.cavitated,
+                s.in_solid_cells,
             ])?;
         }
         h.write(&dir.join("history.csv"))?;
@@ -1426,6 +1585,123 @@ pub fn lattice_budget(
     Ok(cfg.excursion_budget(LATTICE_EXCURSION_TARGET)?)
 }
 
+/// The lubrication fluid of a scene and its macro step (`numerics.fluid_step_ratio` FEM steps).
+fn lubrication_fluid(
+    spec: &SceneSpec,
+    dt_solid: f64,
+    p_w: f64,
+) -> Result<(LubricationFluid, f64), KgdError> {
+    let sigma0 = spec.solid.confining_stress;
+    let fluid = Fluid::new(spec.fluid.viscosity, spec.fluid.compressibility, sigma0)
+        .map_err(|e| KgdError::Fluid(e.into()))?;
+    let max_step = spec.numerics.fluid_step_ratio * dt_solid;
+    let front = if spec.numerics.fluid_lag {
+        FrontModel::Lag {
+            cavitation_pressure: spec.numerics.cavitation_pressure,
+        }
+    } else if spec.numerics.tip_lag {
+        FrontModel::TipLag {
+            cavitation_pressure: spec.numerics.cavitation_pressure,
+        }
+    } else {
+        FrontModel::ZeroLag
+    };
+    let fluid = LubricationFluid::new(fluid, front, max_step, false)?
+        .with_station_cells(spec.numerics.station_cells)
+        .with_pressure_stabilisation(spec.numerics.pressure_stabilisation)
+        .with_stabilisation_kind(if spec.numerics.fourth_difference_stabilisation {
+            StabilisationKind::FourthDifference
+        } else {
+            StabilisationKind::Jump
+        })
+        .fill_initial_crack(p_w + sigma0);
+    Ok((fluid, max_step))
+}
+
+/// The lattice of a `fluid.model = "lattice"` scene, priced before anything is allocated.
+///
+/// The band covers the fracturable zone along the crack (2 × `mesh.fine_half_length`) and
+/// three times the largest reference opening across it; Δx = `lattice.cell_size` or w(0, T)/10;
+/// the reference pressure is σ0 (the lattice carries only p − σ0); the cavitation floor is
+/// `numerics.cavitation_pressure` when `numerics.fluid_lag` is set. The expected excursion is
+/// the reference inlet pressure at T/4 and the expected speed 1.5 × the mean well outflow
+/// speed Q0/(2 w(0)) at T/4 (the parabola's peak), checked against the lattice's hard limits.
+///
+/// # Errors
+/// [`KgdError::LatticeTooExpensive`] with [`lattice_budget`] when the run needs more than
+/// `lattice.max_steps` steps or its expected excursion or Mach number breaks the lattice's
+/// hard limits at this Δx; other lattice errors as [`KgdError::Lattice`].
+fn lattice_config(spec: &SceneSpec) -> Result<LatticeConfig, KgdError> {
+    use hydrofrac_coupling::lattice::LatticeError;
+    use hydrofrac_lbm::LbmError;
+    let reference = universal_reference(spec)?;
+    let t_end = spec.run.end_time;
+    let t_inj = spec.injection.shut_in_time.min(t_end);
+    let at_end = reference.inlet(t_inj)?;
+    let at_quarter = reference.inlet(0.25 * t_inj)?;
+    let mut w_max = at_end.opening;
+    if spec.injection.shut_in_time < t_end {
+        let arrest = shut_in_arrest(
+            spec.injection.rate * t_inj,
+            spec.plane_strain_modulus(),
+            spec.fracture_toughness(),
+        )?;
+        w_max = w_max.max(arrest.centre_opening);
+    }
+    let l = &spec.lattice;
+    let dx = if l.cell_size > 0.0 {
+        l.cell_size
+    } else {
+        at_end.opening / 10.0
+    };
+    let region = Region::around_crack([0.0, 0.0], spec.mesh.fine_half_length / 1.2, w_max);
+    let mut cfg = LatticeConfig::new(region, dx, spec.fluid.viscosity, spec.fluid.density, l.tau);
+    cfg.collision = match l.collision {
+        LatticeCollision::Bgk => hydrofrac_lbm::Collision::Bgk,
+        LatticeCollision::Trt => hydrofrac_lbm::Collision::Trt {
+            magic: hydrofrac_lbm::GAP_TRT_MAGIC,
+        },
+    };
+    let sigma0 = spec.solid.confining_stress;
+    cfg.reference_pressure = sigma0;
+    cfg.initial_pressure = sigma0 + spec.numerics.well_prepressure * spec.cohesive.strength;
+    cfg.expected_max_excursion = at_quarter.pressure.abs();
+    cfg.expected_max_speed = 1.5 * spec.injection.rate / (2.0 * at_quarter.opening);
+    cfg.well_radius = 1.5 * dx;
+    cfg.monitor_every = 10;
+    cfg.gap_closure = l.gap_closure.then(hydrofrac_lbm::GapClosure::default);
+    cfg.cavitation_pressure = spec
+        .numerics
+        .fluid_lag
+        .then_some(spec.numerics.cavitation_pressure);
+    let refuse = |reason: String| -> Result<LatticeConfig, KgdError> {
+        Err(KgdError::LatticeTooExpensive {
+            reason,
+            budget: lattice_budget(spec)?,
+            limit: l.max_steps,
+        })
+    };
+    match cfg.estimate() {
+        Ok(cost) => {
+            let steps = t_end / cost.dt;
+            if steps > l.max_steps {
+                return refuse(format!(
+                    "{steps:.1e} lattice steps of {:.2e} s at dx = {dx:.2e} m, tau = {} exceed \
+                     lattice.max_steps",
+                    cost.dt, l.tau
+                ));
+            }
+        }
+        Err(LatticeError::Lbm(
+            e @ (LbmError::PressureExcursion { .. } | LbmError::Mach { .. }),
+        )) => {
+            return refuse(format!("at dx = {dx:.2e} m, tau = {}: {e}", l.tau));
+        }
+        Err(e) => return Err(e.into()),
+    }
+    Ok(cfg)
+}
+
 /// ℓ, w(0), p(0) against their references as table cells: mm, mm, Pa and relative errors.
 fn table_cells(sim: &[f64; 3], reference: &[f64; 3], error: &[f64; 3]) -> String {
     format!(
@@ -1499,6 +1775,25 @@ pub fn summary_table(s: &Summary) -> String {
             table_cells(&c.sim, &c.reference, &c.error),
             c.arrest_time,
             100.0 * c.pressure_spread,
+        ));
+    }
+    if let Some(l) = &s.lattice {
+        out.push_str(&format!(
+            "lattice {} x {} cells, dx = {:.3e} m, dt = {:.3e} s, tau = {}: max Mach {:.2e}, \
+             max |dp|/p0 {:.3}; at the end ÷ injected: storage {:+.2e}, cavitated (lag) {:.2e}; \
+             max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}\n",
+            l.grid.0,
+            l.grid.1,
+            l.dx,
+            l.dt,
+            l.tau,
+            l.max_mach,
+            l.max_dp_over_p0,
+            l.storage,
+            l.cavitated,
+            l.max_in_solid_cells,
+            l.worst_transfer.0,
+            l.worst_transfer.1
         ));
     }
     out

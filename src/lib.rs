@@ -14,6 +14,7 @@ pub mod compare;
 pub mod kgd;
 pub mod output;
 pub mod scene;
+pub mod scene_fluid;
 
 /// Errors raised while loading a scene or writing its outputs.
 #[derive(Debug, Error)]

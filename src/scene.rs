@@ -187,6 +187,51 @@ impl Default for NumericsSpec {
     }
 }
 
+/// Collision operator of the lattice fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LatticeCollision {
+    /// Single relaxation time (τ > ½; below about 0.51 it is unstable in practice).
+    Bgk,
+    /// Two relaxation times with the magic parameter Λ = 3/16 (walls mid-link at every τ).
+    Trt,
+}
+
+/// Settings of the lattice-Boltzmann fluid (`fluid.model = "lattice"`; optional section
+/// `[lattice]`, defaults below). The lattice covers the band the fracture can reach:
+/// `2 × mesh.fine_half_length` along the crack, three times the reference opening w(0, T)
+/// across it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LatticeSpec {
+    /// Cell size Δx (m); 0 (default) = w(0, T)/10 of the universal solution (kgd notes §7.1:
+    /// about 10 cells across the opening at the end of injection).
+    pub cell_size: f64,
+    /// Relaxation time τ (> ½). Default 0.666 (kgd notes §7.2 for scene A).
+    pub tau: f64,
+    /// Collision operator. Default BGK.
+    pub collision: LatticeCollision,
+    /// Sub-grid closure of gaps narrower than a few cells (`hydrofrac_lbm::GapClosure`).
+    /// Default `false`.
+    pub gap_closure: bool,
+    /// Largest number of lattice steps the run may take (> 0); a scene that needs more is
+    /// refused before anything is allocated, with its cost. Default 1e6 (about 10 minutes
+    /// of a scene-A-sized band on 2 cores).
+    pub max_steps: f64,
+}
+
+impl Default for LatticeSpec {
+    fn default() -> Self {
+        Self {
+            cell_size: 0.0,
+            tau: 0.666,
+            collision: LatticeCollision::Bgk,
+            gap_closure: false,
+            max_steps: 1e6,
+        }
+    }
+}
+
 /// A whole scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -208,6 +253,9 @@ pub struct SceneSpec {
     /// Numerical settings (optional section `[numerics]`).
     #[serde(default)]
     pub numerics: NumericsSpec,
+    /// Lattice settings (optional section `[lattice]`, read when `fluid.model = "lattice"`).
+    #[serde(default)]
+    pub lattice: LatticeSpec,
 }
 
 fn positive(key: &'static str, value: f64) -> Result<(), SceneError> {
@@ -394,6 +442,29 @@ impl SceneSpec {
                 bound: "must be >= 1",
             });
         }
+        let l = &self.lattice;
+        at_least(
+            "lattice.cell_size",
+            l.cell_size,
+            0.0,
+            "must be finite and >= 0 (0: automatic)",
+        )?;
+        if !(l.tau.is_finite() && l.tau > 0.5) {
+            return Err(SceneError::Parameter {
+                key: "lattice.tau",
+                value: l.tau,
+                bound: "must be finite and > 0.5",
+            });
+        }
+        if l.collision == LatticeCollision::Bgk && l.tau < 0.51 {
+            return Err(SceneError::Parameter {
+                key: "lattice.tau",
+                value: l.tau,
+                bound: "BGK needs tau >= 0.51 (closer to 0.5 it is unstable in practice); \
+                        set lattice.collision = \"trt\" for smaller tau",
+            });
+        }
+        positive("lattice.max_steps", l.max_steps)?;
         Ok(())
     }
 

@@ -437,8 +437,9 @@ fn seed_table1_g20_follows_the_universal_solution() {
     assert_scene_follows_universal_solution(include_str!("../scenes/seed_table1_g20.toml"));
 }
 
-/// A scene with `fluid.model = "lattice"` loads and is refused up front with what the lattice
-/// would cost (the KGD builder couples the lubrication fluid only). The figure is the lattice
+/// The seed's Table 1 with `fluid.model = "lattice"` loads and is refused up front with what the
+/// lattice would cost (at 10 cells across w(0, T) its pressures break the lattice's δp/p0
+/// limit many times over). The figure is the lattice
 /// excursion budget (lbm.md §1.4: steps per simulated second (τ − ½)δp/(μ C) for δp/p0 = C at
 /// τ = 0.6, δp = p(0) at T/4): the seed's Table 1 needs about 1e9 steps per simulated second
 /// (kgd.md §6: "about 1e9"), scene A about 3e4 (kgd.md §7.2: 1.84e5 steps for its 4 s at τ = 0.67).
@@ -449,7 +450,13 @@ fn lattice_scenes_report_their_cost_up_front() {
     let mut t1 = SceneSpec::from_toml_str(include_str!("../scenes/seed_table1_g1.toml")).unwrap();
     t1.fluid.model = FluidKind::Lattice;
     match KgdScene::new(&t1) {
-        Err(KgdError::LatticeNotCoupled { budget }) => {
+        Err(KgdError::LatticeTooExpensive { budget, reason, .. }) => {
+            assert!(
+                ["δp/p0", "Mach", "lattice steps"]
+                    .iter()
+                    .any(|k| reason.contains(k)),
+                "{reason}"
+            );
             let n = budget.steps_per_simulated_second;
             assert!((1e8..1e11).contains(&n), "Table 1: {n:e} steps/s");
             assert!(
@@ -458,8 +465,8 @@ fn lattice_scenes_report_their_cost_up_front() {
                 budget.dx
             );
         }
-        Err(e) => panic!("expected LatticeNotCoupled, got {e}"),
-        Ok(_) => panic!("expected LatticeNotCoupled, got a scene"),
+        Err(e) => panic!("expected LatticeTooExpensive, got {e}"),
+        Ok(_) => panic!("expected LatticeTooExpensive, got a scene"),
     }
     let a = lattice_budget(&scene_a()).unwrap();
     assert!(

@@ -185,6 +185,16 @@ pub struct LatticeConfig {
     pub samples_per_cell: f64,
     /// Lattice steps between two checks of Mach and δp/p0 (≥ 1; each check reads every cell).
     pub monitor_every: u64,
+    /// Sub-grid closure of gaps narrower than a few cells (the crack tip, a thin early
+    /// crack): `hydrofrac_lbm::GapClosure`; `None` (default) leaves them to the partially
+    /// saturated cells alone (too permeable below about two cells, hydrofrac-lbm docs).
+    pub gap_closure: Option<hydrofrac_lbm::GapClosure>,
+    /// Cavitation pressure (absolute, Pa): where the lattice's pressure would fall below it (a
+    /// crack tip opening faster than the fluid follows) the cell is held at it by adding fluid
+    /// at rest (`hydrofrac_lbm::Lattice::apply_cavitation` after every step), booked as
+    /// [`VolumeBalance::cavitated`] — the vapour-filled lag of the lubrication fluid's
+    /// `FrontModel::Lag`. `None` (default): no floor.
+    pub cavitation_pressure: Option<f64>,
 }
 
 impl LatticeConfig {
@@ -207,6 +217,8 @@ impl LatticeConfig {
             well_radius: dx,
             samples_per_cell: 2.0,
             monitor_every: 1,
+            gap_closure: None,
+            cavitation_pressure: None,
         }
     }
 
@@ -338,6 +350,15 @@ impl LatticeConfig {
                     reason: "must be finite and > 0",
                 });
             }
+        }
+        if let Some(pc) = self.cavitation_pressure
+            && !(pc.is_finite() && pc < self.reference_pressure)
+        {
+            return Err(LatticeError::Config {
+                field: "cavitation_pressure",
+                value: pc,
+                reason: "must be finite and below the reference pressure",
+            });
         }
         if self.monitor_every == 0 {
             return Err(LatticeError::Config {
@@ -494,14 +515,17 @@ pub struct VolumeBalance {
     pub lost: f64,
     /// |p̃| held by fully solid cells (× Δx²/p0): 0 when the rock holds no fluid.
     pub in_solid_cells: f64,
+    /// Fluid added by the cavitation floor ([`LatticeConfig::cavitation_pressure`]): the
+    /// volume of the vapour-filled lag, not injected fluid.
+    pub cavitated: f64,
 }
 
 impl VolumeBalance {
-    /// injected − Δ crack volume − (storage − created + lost).
+    /// injected − Δ crack volume − (storage − created − cavitated + lost).
     pub fn residual(&self) -> f64 {
         self.injected
             - (self.crack_volume - self.initial_crack_volume)
-            - (self.storage - self.created + self.lost)
+            - (self.storage - self.created - self.cavitated + self.lost)
     }
 }
 
@@ -543,6 +567,7 @@ pub struct LatticeFluid {
     mass0: f64,
     created: f64,
     lost: f64,
+    cavitated: f64,
     v0: f64,
     since_check: u64,
     well: [f64; 2],
@@ -583,6 +608,7 @@ impl LatticeFluid {
         let units = cfg.units()?;
         let mut lc = Config::new(cost.nx, cost.ny, cfg.tau);
         lc.collision = cfg.collision;
+        lc.gap_closure = cfg.gap_closure;
         // the crack never reaches the grid sides (fully solid there); walls at rest
         for s in 0..4 {
             lc.sides[s] = hydrofrac_lbm::Bc::Wall {
@@ -611,6 +637,7 @@ impl LatticeFluid {
             mass0: 0.0,
             created: 0.0,
             lost: 0.0,
+            cavitated: 0.0,
             v0: 0.0,
             since_check: 0,
             well: [0.0; 2],
@@ -657,6 +684,19 @@ impl LatticeFluid {
         let o = self.cfg.region.origin;
         [(p[0] - o[0]) / self.cfg.dx, (p[1] - o[1]) / self.cfg.dx]
     }
+    /// Absolute pressure (Pa) of the lattice cell that holds the physical point `p`; `None`
+    /// where that cell is fully solid or outside the grid (no fluid there).
+    pub fn pressure_at(&self, p: [f64; 2]) -> Option<f64> {
+        let lat = self.lattice.as_ref()?;
+        let q = self.to_lattice(p);
+        if !(q[0] >= 0.0 && q[1] >= 0.0) {
+            return None;
+        }
+        let (x, y) = (q[0].floor() as usize, q[1].floor() as usize);
+        let c = lat.cell_state(x, y)?;
+        Some(self.cfg.reference_pressure + self.units.pressure_to_physical(c.dp))
+    }
+
     /// Mean absolute pressure (Pa) over the active cells.
     pub fn mean_pressure(&self) -> f64 {
         let lat = self.lattice();
@@ -686,6 +726,7 @@ impl LatticeFluid {
             created: self.created / P0 * dx2,
             lost: self.lost / P0 * dx2,
             in_solid_cells: lat.fluid_in_solid_cells() / P0 * dx2,
+            cavitated: self.cavitated / P0 * dx2,
         }
     }
 
@@ -908,18 +949,23 @@ impl LatticeFluid {
         let (nx, ny) = (lat.nx() as i64, lat.ny() as i64);
         let (cx, cy) = (p[0].floor() as i64, p[1].floor() as i64);
         let mut inside = Vec::new();
-        let mut nearest: Option<(f64, (usize, usize))> = None;
+        // fallback: the least solid active cell within three cells (then the nearest)
+        let mut nearest: Option<((f64, f64), (usize, usize))> = None;
         for y in (cy - reach).max(0)..=(cy + reach).min(ny - 1) {
             for x in (cx - reach).max(0)..=(cx + reach).min(nx - 1) {
                 if lat.cell_kind(x as usize, y as usize) == kind::SOLID {
                     continue;
                 }
+                let eps = lat.solid_fraction(x as usize, y as usize);
                 let d = (x as f64 + 0.5 - p[0]).hypot(y as f64 + 0.5 - p[1]);
-                if d <= r {
+                // a source in a nearly solid cell compresses a sliver of fluid: mostly-fluid
+                // cells only (ε < ½)
+                if d <= r && eps < 0.5 {
                     inside.push((x as usize, y as usize));
                 }
-                if d <= 3.0 && nearest.is_none_or(|n| d < n.0) {
-                    nearest = Some((d, (x as usize, y as usize)));
+                let key = (eps, d);
+                if d <= 3.0 && nearest.is_none_or(|n| key < n.0) {
+                    nearest = Some((key, (x as usize, y as usize)));
                 }
             }
         }
@@ -1045,8 +1091,16 @@ impl FluidModel for LatticeFluid {
                 lat.add_source(&cells, q_lat)?;
             }
         }
+        let floor = self.cfg.cavitation_pressure.map(|pc| {
+            self.units
+                .pressure_to_lattice(pc - self.cfg.reference_pressure)
+        });
         for _ in 0..n {
             self.lat_mut().step()?;
+            if let Some(dp_min) = floor {
+                let added = self.lat_mut().apply_cavitation(dp_min)?;
+                self.cavitated += added;
+            }
             self.since_check += 1;
             if self.since_check >= self.cfg.monitor_every {
                 self.since_check = 0;

@@ -595,6 +595,46 @@ impl<T: Real> Lattice<T> {
         Ok(())
     }
 
+    /// Cavitation floor: raises the stored (post-collision) δp = Σ_α p_α of every active cell
+    /// that fell below `dp_min` (lattice units, < 0) back to `dp_min` by adding fluid at rest,
+    /// p_α += w_α (dp_min − δp) (Σ w_α e_α = 0: the total momentum is unchanged), and returns
+    /// the fluid added,
+    /// Σ Δδp (the volume of the vapour-filled lag in units of p0·cells, like
+    /// [`Lattice::total_mass`]). This is the lattice form of a fluid lag at the cavitation
+    /// pressure: near a crack tip that opens faster than the viscous fluid can follow, the
+    /// pressure may not fall below the vapour pressure, and the cells the fluid cannot reach
+    /// fill with vapour instead.
+    ///
+    /// Errors: `dp_min` not finite.
+    pub fn apply_cavitation(&mut self, dp_min: f64) -> Result<f64, LbmError> {
+        if !dp_min.is_finite() {
+            return Err(LbmError::InvalidParameter {
+                name: "dp_min",
+                value: dp_min,
+                reason: "must be finite",
+            });
+        }
+        let nx = self.cfg.nx;
+        let mut added = 0.0;
+        for y in 0..self.cfg.ny {
+            for x in 0..nx {
+                if self.kind[y * nx + x] == kind::SOLID {
+                    continue;
+                }
+                let dp: f64 = (0..9).map(|a| self.f[self.idx(x, y, a)].to_f64()).sum();
+                if dp < dp_min {
+                    let d = dp_min - dp;
+                    for a in 0..9 {
+                        let i = self.idx(x, y, a);
+                        self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * d);
+                    }
+                    added += d;
+                }
+            }
+        }
+        Ok(added)
+    }
+
     /// Removes all sources.
     pub fn clear_sources(&mut self) {
         let rows: Vec<usize> = self

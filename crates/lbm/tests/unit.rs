@@ -310,3 +310,45 @@ fn divergence_is_reported_with_cell_and_step() {
         other => panic!("expected NonFinite, got {other:?}"),
     }
 }
+
+/// The cavitation floor raises exactly the cells below it to it (on the stored, post-collision
+/// densities), returns the fluid it added (Σ of the deficits), leaves the cells above it alone
+/// (a second call adds nothing), and adds the fluid at rest (the total momentum after the next
+/// streaming is unchanged on a periodic lattice); a non-finite floor is a typed error.
+#[test]
+fn cavitation_floor_adds_the_deficit_at_rest_and_nothing_else() {
+    let mut cfg = Config::new(6, 4, 0.8);
+    for side in [Side::West, Side::East, Side::South, Side::North] {
+        cfg = cfg.with_side(side, Bc::Periodic);
+    }
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    // a pressure ramp from −0.02 to +0.005 with a shear flow
+    let dp = |x: usize| -0.02 + 0.005 * x as f64;
+    lat.set_equilibrium(|x, y| (dp(x), [1e-3 * y as f64, -5e-4]));
+    let momentum = |lat: &Lattice| {
+        let mut j = [0.0; 2];
+        for y in 0..4 {
+            for x in 0..6 {
+                let c = lat.cell_state(x, y).unwrap();
+                j[0] += c.u[0];
+                j[1] += c.u[1];
+            }
+        }
+        j
+    };
+    let j0 = momentum(&lat);
+    let floor = -0.01;
+    let deficit: f64 = 4.0 * (0..6).map(|x| (floor - dp(x)).max(0.0)).sum::<f64>();
+    let want: f64 = 4.0 * (0..6).map(|x| dp(x).max(floor)).sum::<f64>();
+    let added = lat.apply_cavitation(floor).unwrap();
+    assert!((added - deficit).abs() < 1e-15, "{added} vs {deficit}");
+    assert!((lat.total_mass() - want).abs() < 1e-14);
+    // the raised cells sit at the floor to round-off
+    assert!(lat.apply_cavitation(floor).unwrap() < 1e-15);
+    let j1 = momentum(&lat);
+    assert!((j1[0] - j0[0]).abs() < 1e-15 && (j1[1] - j0[1]).abs() < 1e-15);
+    assert!(matches!(
+        lat.apply_cavitation(f64::NAN),
+        Err(LbmError::InvalidParameter { name: "dp_min", .. })
+    ));
+}
