@@ -334,9 +334,10 @@ impl KgdScene {
     /// Builds the scene (mesh, solid, fluid, reference). Errors name the offending key.
     pub fn new(spec: &SceneSpec) -> Result<Self, KgdError> {
         spec.validate()?;
+        let reference = universal_reference(spec)?;
         // a lattice scene is priced before anything is allocated
         let lattice_cfg = if spec.fluid.model == FluidKind::Lattice {
-            Some(lattice_config(spec)?)
+            Some(lattice_config(spec, &reference)?)
         } else {
             None
         };
@@ -344,7 +345,6 @@ impl KgdScene {
         let e_prime = spec.plane_strain_modulus();
         let k_ic = spec.fracture_toughness();
         let q0 = spec.injection.rate;
-        let reference = universal_reference(spec)?;
         // the crack must fit: the longest it gets is ℓ at shut-in, or the arrest length after
         let t_end = spec.run.end_time;
         let t_inj = spec.injection.shut_in_time.min(t_end);
@@ -1631,10 +1631,9 @@ fn lubrication_fluid(
 /// [`KgdError::LatticeTooExpensive`] with [`lattice_budget`] when the run needs more than
 /// `lattice.max_steps` steps or its expected excursion or Mach number breaks the lattice's
 /// hard limits at this Δx; other lattice errors as [`KgdError::Lattice`].
-fn lattice_config(spec: &SceneSpec) -> Result<LatticeConfig, KgdError> {
+fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeConfig, KgdError> {
     use hydrofrac_coupling::lattice::LatticeError;
     use hydrofrac_lbm::LbmError;
-    let reference = universal_reference(spec)?;
     let t_end = spec.run.end_time;
     let t_inj = spec.injection.shut_in_time.min(t_end);
     let at_end = reference.inlet(t_inj)?;

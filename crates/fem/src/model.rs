@@ -196,6 +196,9 @@ pub struct Model<L: CohesiveLaw> {
     conn: Vec<[u32; 3]>,
     geo: Geometry,
     rho_factor: Vec<f64>,
+    /// max over the bulk elements of λ_max(M_e⁻¹K_e): fixed by the geometry, the material and
+    /// the mass scaling (not by insertions), so computed once (a 6×6 eigen-solve per element)
+    bulk_lambda: std::sync::OnceLock<f64>,
     s0: Option<Vec<[f64; 3]>>,
     felem: Vec<[f64; 6]>,
     gptr: Vec<u32>,
@@ -258,6 +261,7 @@ impl<L: CohesiveLaw> Model<L> {
             conn: vec![],
             geo: Geometry::default(),
             rho_factor: vec![],
+            bulk_lambda: std::sync::OnceLock::new(),
             s0: None,
             felem: vec![],
             gptr: vec![],
@@ -328,6 +332,7 @@ impl<L: CohesiveLaw> Model<L> {
             geo.push(g, area * t);
         }
         self.geo = geo;
+        self.bulk_lambda = std::sync::OnceLock::new();
         Ok(())
     }
 
@@ -1349,10 +1354,12 @@ impl<L: CohesiveLaw> Model<L> {
     /// cohesive: Σ over a node's cohesive elements of (4/3) L₀ t k_max / m_node).
     pub fn lambda_upper_bound(&self) -> f64 {
         let rho = self.material.density();
-        let bulk = (0..self.conn.len())
-            .into_par_iter()
-            .map(|e| self.element_lambda(e, rho * self.rho_factor[e]))
-            .reduce(|| 0.0, f64::max);
+        let bulk = *self.bulk_lambda.get_or_init(|| {
+            (0..self.conn.len())
+                .into_par_iter()
+                .map(|e| self.element_lambda(e, rho * self.rho_factor[e]))
+                .reduce(|| 0.0, f64::max)
+        });
         let mut per_node = vec![0.0; self.num_nodes()];
         for (c, s) in self.coh.iter().enumerate() {
             let (kn, kt) = self.laws[c].max_stiffness();
@@ -1797,6 +1804,7 @@ impl<L: CohesiveLaw> Model<L> {
             base += rho * self.geo.at(e);
             scaled += rho * f * self.geo.at(e);
         }
+        self.bulk_lambda = std::sync::OnceLock::new();
         self.sync_topology();
         self.refresh_external();
         Ok(MassScaling {
