@@ -475,3 +475,121 @@ fn lattice_scenes_report_their_cost_up_front() {
         a.steps_per_simulated_second
     );
 }
+
+fn scene_a_lattice() -> SceneSpec {
+    SceneSpec::from_toml_str(include_str!("../scenes/scene_a_lattice.toml")).unwrap()
+}
+
+/// Steps the shipped lattice scene A (its own Δx, band and τ; the FEM at the lattice step)
+/// through `steps` cycles and returns the samples after each.
+fn lattice_steps(spec: &SceneSpec, steps: usize) -> Vec<hydrofrac::kgd::Sample> {
+    let mut scene = KgdScene::new(spec).unwrap();
+    (0..steps)
+        .map(|_| {
+            scene.cycle_mut().step().unwrap();
+            scene.sample().0
+        })
+        .collect()
+}
+
+/// The lattice scene builds the band over the fracturable zone at Δx = w(0, T)/10 with the
+/// FEM at the lattice step, pressurises the pre-pressurised well through breakdown (the inlet
+/// pressure rises from 0.5 σ_c, cohesive elements are inserted within the first 500 steps) and
+/// reports, per sample, Mach and δp/p0 below the lattice's hard limits (0.3, 0.1) and finite
+/// pressures and openings. (The volume balance and the fluid in solid cells over a whole run
+/// are measured in docs/validation/lattice.md; at breakdown from the 0.15-cell slot they are
+/// 4.7 % and 2.7 % of the injected volume, above the issue's bounds.)
+#[test]
+fn lattice_scene_pressurises_and_breaks_down_within_the_lattice_limits() {
+    let spec = scene_a_lattice();
+    let scene = KgdScene::new(&spec).unwrap();
+    let lf = scene.cycle().fluid.lattice().expect("a lattice scene");
+    let dx = lf.units().dx();
+    assert!((dx - 0.558e-3).abs() < 0.01e-3, "dx = {dx}");
+    assert_eq!(
+        scene.cycle().config().max_step,
+        lf.units().dt(),
+        "the FEM steps at the lattice step"
+    );
+    let h = lattice_steps(&spec, 500);
+    let p_w = spec.numerics.well_prepressure * spec.cohesive.strength;
+    let peak = h.iter().map(|s| s.inlet_pressure).fold(0.0, f64::max);
+    assert!(peak > 3.0 * p_w, "pressurised: peak {peak} Pa");
+    assert!(h[499].cohesives > 0, "broken down within 500 steps");
+    for s in &h {
+        assert!(
+            s.inlet_pressure.is_finite() && s.inlet_aperture.is_finite() && s.inlet_aperture > 0.0
+        );
+        assert!(
+            s.max_mach < 0.3 && s.max_dp_over_p0 < 0.1,
+            "{} {}",
+            s.max_mach,
+            s.max_dp_over_p0
+        );
+    }
+}
+
+/// Same input, same output: 1 and 2 threads give bit-identical lattice-scene samples.
+#[test]
+fn lattice_scene_is_identical_with_one_and_two_threads() {
+    let spec = scene_a_lattice();
+    let run = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| lattice_steps(&spec, 60))
+    };
+    let (a, b) = (run(1), run(2));
+    let key = |h: &[hydrofrac::kgd::Sample]| -> Vec<[u64; 4]> {
+        h.iter()
+            .map(|s| {
+                [
+                    s.inlet_pressure.to_bits(),
+                    s.inlet_aperture.to_bits(),
+                    s.max_dp_over_p0.to_bits(),
+                    s.kinetic.to_bits(),
+                ]
+            })
+            .collect()
+    };
+    assert_eq!(key(&a), key(&b));
+}
+
+/// Stability at the edges of the lattice (issue 9): BGK at τ = 0.505 is refused with a typed
+/// error naming `lattice.tau`; TRT at τ = 0.505 does not run stably in this scene — p0 grows
+/// like (τ − ½)⁻², so the well's first lattice step puts 2.6 MPa on a 0.15-cell slot and the
+/// solid is blown open — but it stops with a typed coupling error, never a NaN in the history;
+/// an injection rate 1e5 × scene A's breaks the Mach or δp/p0 limit and is refused before the
+/// first step, with the lattice's cost in the message.
+#[test]
+fn lattice_edges_are_typed_errors_or_stable_runs() {
+    let mut s = scene_a_lattice();
+    s.lattice.tau = 0.505;
+    match KgdScene::new(&s) {
+        Err(KgdError::Scene(SceneError::Parameter { key, .. })) => assert_eq!(key, "lattice.tau"),
+        other => panic!("expected a lattice.tau error, got {:?}", other.err()),
+    }
+    s.lattice.collision = hydrofrac::scene::LatticeCollision::Trt;
+    s.lattice.max_steps = 1e7; // Δt ∝ τ − ½: 33 times more steps than at τ = 0.666
+    s.run.end_time = 2e-4;
+    s.run.outputs = 1;
+    let mut scene = KgdScene::new(&s).unwrap();
+    match scene.run(|_| {}) {
+        Err(KgdError::Coupling(_)) => {}
+        other => panic!("expected a typed coupling error, got {other:?}"),
+    }
+    for x in &scene.history {
+        assert!(x.inlet_pressure.is_finite() && x.inlet_aperture.is_finite());
+    }
+    let mut s = scene_a_lattice();
+    s.injection.rate *= 1e5; // the outflow speed grows like √Q: Mach ≈ 1
+    s.lattice.cell_size = 0.558e-3;
+    match KgdScene::new(&s) {
+        Err(e @ KgdError::LatticeTooExpensive { .. }) => {
+            let m = e.to_string();
+            assert!(m.contains("lattice steps per simulated second"), "{m}");
+        }
+        other => panic!("expected LatticeTooExpensive, got {:?}", other.err()),
+    }
+}
