@@ -284,8 +284,11 @@ pub struct Summary {
     pub wall_s: f64,
     /// FEM steps and fluid steps.
     pub steps: (u64, u64),
-    /// Solid substeps per fluid step (last cycle).
+    /// Solid substeps per fluid step (last cycle that subcycled the solid; 0 if none did).
     pub substeps: u64,
+    /// Fluid substeps per solid step (last cycle that subcycled the fluid, e.g. a lattice
+    /// scene with `lattice.lattice_steps_per_fem_step` > 1; 0 if none did).
+    pub fluid_substeps: u64,
     /// Bulk elements of the mesh.
     pub elements: usize,
     /// Fine element size along the crack (m).
@@ -317,6 +320,7 @@ pub struct KgdScene {
     vtk: Vec<(f64, VtkSnapshot)>,
     fluid_steps: u64,
     last_sub: u64,
+    last_fluid_sub: u64,
     wall_s: f64,
     step_log: Option<std::io::BufWriter<std::fs::File>>,
 }
@@ -522,8 +526,16 @@ impl KgdScene {
                 // the FEM steps at the lattice step, one solid step per lattice step (the
                 // lattice's artificial compressibility cannot wait for a held-load subcycle:
                 // docs/validation/lattice.md)
+                let n = spec.lattice.lattice_steps_per_fem_step;
+                // n lattice steps per FEM step: the macro step n Δt_lat; the lattice subcycles
+                // (the cycle's ⌊Δt/Δt_lat⌋ + 1 substeps run n whole lattice steps in all)
                 let dt = fluid.units().dt();
-                (SceneFluid::Lattice(Box::new(fluid)), dt, true)
+                let (max_step, lockstep) = if n == 1 {
+                    (dt, true)
+                } else {
+                    (f64::from(n) * dt, false)
+                };
+                (SceneFluid::Lattice(Box::new(fluid)), max_step, lockstep)
             }
         };
         let cfg = CycleConfig {
@@ -545,6 +557,7 @@ impl KgdScene {
             vtk: vec![],
             fluid_steps: 0,
             last_sub: 0,
+            last_fluid_sub: 0,
             wall_s: 0.0,
             step_log: None,
         })
@@ -998,8 +1011,9 @@ impl KgdScene {
                 self.log_step(r.dt, &pre);
             }
             self.fluid_steps += 1;
-            if let Subcycling::Solid(n) = r.subcycling {
-                self.last_sub = n;
+            match r.subcycling {
+                Subcycling::Solid(n) => self.last_sub = n,
+                Subcycling::Fluid(n) => self.last_fluid_sub = n,
             }
             let t = self.cycle.time();
             let out_now = next_out < outs.len() && t >= outs[next_out] * (1.0 - 1e-12);
@@ -1160,6 +1174,7 @@ impl KgdScene {
             wall_s: self.wall_s,
             steps: (self.cycle.solid.model().steps(), self.fluid_steps),
             substeps: self.last_sub,
+            fluid_substeps: self.last_fluid_sub,
             elements: self.elements,
             h: self.h,
         })
@@ -1732,7 +1747,7 @@ pub fn summary_table(s: &Summary) -> String {
     out.push_str(&format!(
         "\nslopes: ℓ {:.4} (2/3), w0 {:.4} (1/3), p0 {:.4} (−1/3); max fluid balance {:.2e}; max |∫w − V_fluid|/V {:.2e}\n\
          breakdown t = {:.4} s, p = {:.0} Pa; max kinetic/strain {:.2e}; ℓ/c_s ÷ T {:.2e}; tip speed/c_R {:.2e}\n\
-         h = {:.3e} m, {} elements, FEM steps {}, fluid steps {}, substeps {}; wall {:.1} s\n",
+         h = {:.3e} m, {} elements, FEM steps {}, fluid steps {}, solid substeps {}, fluid substeps {}; wall {:.1} s\n",
         s.slopes[0],
         s.slopes[1],
         s.slopes[2],
@@ -1748,6 +1763,7 @@ pub fn summary_table(s: &Summary) -> String {
         s.steps.0,
         s.steps.1,
         s.substeps,
+        s.fluid_substeps,
         s.wall_s
     ));
     if let Some((t, m, k)) = &s.vertices {

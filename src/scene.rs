@@ -218,6 +218,12 @@ pub struct LatticeSpec {
     /// refused before anything is allocated, with its cost. Default 1e6 (about 10 minutes
     /// of a scene-A-sized band on 2 cores).
     pub max_steps: f64,
+    /// Lattice steps per FEM step (integer ≥ 1). Default 1: the FEM steps at the lattice
+    /// step, both in lockstep (the lattice's artificial compressibility answers a volume
+    /// mismatch within one lattice step; docs/validation/lattice.md). n > 1: the FEM takes
+    /// steps of n lattice steps and the lattice subcycles n times under the FEM's faces
+    /// (interpolated), the FEM seeing the lattice's loads averaged over its step.
+    pub lattice_steps_per_fem_step: u32,
 }
 
 impl Default for LatticeSpec {
@@ -228,6 +234,7 @@ impl Default for LatticeSpec {
             collision: LatticeCollision::Bgk,
             gap_closure: false,
             max_steps: 1e6,
+            lattice_steps_per_fem_step: 1,
         }
     }
 }
@@ -465,6 +472,13 @@ impl SceneSpec {
             });
         }
         positive("lattice.max_steps", l.max_steps)?;
+        if l.lattice_steps_per_fem_step == 0 {
+            return Err(SceneError::Parameter {
+                key: "lattice.lattice_steps_per_fem_step",
+                value: 0.0,
+                bound: "must be >= 1",
+            });
+        }
         Ok(())
     }
 

@@ -493,12 +493,13 @@ fn lattice_steps(spec: &SceneSpec, steps: usize) -> Vec<hydrofrac::kgd::Sample> 
 }
 
 /// The lattice scene builds the band over the fracturable zone at Δx = w(0, T)/10 with the
-/// FEM at the lattice step, pressurises the pre-pressurised well through breakdown (the inlet
-/// pressure rises from 0.5 σ_c, cohesive elements are inserted within the first 500 steps) and
+/// FEM stepping at 2 lattice steps (the lattice subcycling), pressurises the pre-pressurised
+/// well through breakdown (the inlet pressure rises from 0.5 σ_c, cohesive elements are
+/// inserted within the first 500 FEM steps) and
 /// reports, per sample, Mach and δp/p0 below the lattice's hard limits (0.3, 0.1) and finite
 /// pressures and openings. (The volume balance and the fluid in solid cells over a whole run
 /// are measured in docs/validation/lattice.md; at breakdown from the 0.15-cell slot they are
-/// 4.7 % and 2.7 % of the injected volume, above the bounds.)
+/// a few % of the injected volume, above the bounds.)
 #[test]
 fn lattice_scene_pressurises_and_breaks_down_within_the_lattice_limits() {
     let spec = scene_a_lattice();
@@ -508,8 +509,8 @@ fn lattice_scene_pressurises_and_breaks_down_within_the_lattice_limits() {
     assert!((dx - 0.558e-3).abs() < 0.01e-3, "dx = {dx}");
     assert_eq!(
         scene.cycle().config().max_step,
-        lf.units().dt(),
-        "the FEM steps at the lattice step"
+        2.0 * lf.units().dt(),
+        "the FEM steps at two lattice steps"
     );
     let h = lattice_steps(&spec, 500);
     let p_w = spec.numerics.well_prepressure * spec.cohesive.strength;

@@ -1203,6 +1203,13 @@ impl<T: Real> Lattice<T> {
             let c = y * nx + x;
             // reset index
             let k = self.kind[c];
+            if k == kind::SOLID {
+                // ends a run of plain fluid cells; costs nothing else (most of a crack band)
+                if let Some(s) = run_start.take() {
+                    row.runs.push((s as u32, x as u32));
+                }
+                continue;
+            }
             let mut general = k != kind::FLUID
                 || x == 0
                 || x == nx - 1
