@@ -1,0 +1,139 @@
+//! Overlays the histories of several runs of one scene — e.g. the lattice and the lubrication
+//! fluid on the same mesh — with the universal KGD solution, and prints their differences.
+//!
+//! `cargo run --release --example compare_runs -- <out dir> <label>=<run dir> [<label>=<run dir> …]`
+//!
+//! Each run directory holds the `history.csv` a scene example wrote. The first run's `ref_*`
+//! columns give the universal solution (every run of one scene has the same; drawn from T/50 on,
+//! its early pressure being singular). Writes
+//! `<out dir>/compare-half-length.svg`, `compare-inlet-aperture.svg`,
+//! `compare-inlet-pressure.svg` (one marker series per run, the reference as a line) and
+//! prints, at twelve times of the first run's history in its second half, the relative
+//! differences of ℓ, w(0), p(0) of every run (interpolated linearly in time) against the first.
+use hydrofrac::output::{LinePlot, Series, SeriesStyle};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The columns of a `history.csv` by name (missing values as NaN).
+fn read_history(dir: &Path) -> Result<BTreeMap<String, Vec<f64>>, Box<dyn std::error::Error>> {
+    let path = dir.join("history.csv");
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .ok_or(format!("{}: empty", path.display()))?
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let mut cols: BTreeMap<String, Vec<f64>> = header.iter().map(|h| (h.clone(), vec![])).collect();
+    for (i, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != header.len() {
+            return Err(format!("{}:{}: {} fields", path.display(), i + 2, f.len()).into());
+        }
+        for (h, v) in header.iter().zip(f) {
+            let x = if v.is_empty() { f64::NAN } else { v.parse()? };
+            cols.get_mut(h).ok_or("column")?.push(x);
+        }
+    }
+    Ok(cols)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let out = PathBuf::from(
+        args.next()
+            .ok_or("usage: compare_runs <out dir> label=dir …")?,
+    );
+    let runs: Vec<(String, BTreeMap<String, Vec<f64>>)> = args
+        .map(|a| {
+            let (label, dir) = a
+                .split_once('=')
+                .ok_or(format!("{a}: expected label=dir"))?;
+            Ok((label.to_owned(), read_history(Path::new(dir))?))
+        })
+        .collect::<Result<_, Box<dyn std::error::Error>>>()?;
+    let first = &runs.first().ok_or("no runs given")?.1;
+    let quantities = [
+        ("half-length", "half_length_m", "ref_half_length_m", "ℓ [m]"),
+        (
+            "inlet-aperture",
+            "inlet_aperture_m",
+            "ref_inlet_aperture_m",
+            "w(0) [m]",
+        ),
+        (
+            "inlet-pressure",
+            "inlet_pressure_pa",
+            "ref_inlet_pressure_pa",
+            "p(0) − σ0 [Pa]",
+        ),
+    ];
+    for (name, col, ref_col, y_label) in quantities {
+        let mut series = vec![];
+        for (label, h) in &runs {
+            // thin to ~200 markers per run
+            let n = h["t_s"].len();
+            let step = (n / 200).max(1);
+            series.push(Series {
+                label: label.clone(),
+                points: (1..n)
+                    .step_by(step)
+                    .map(|i| (h["t_s"][i], h[col][i]))
+                    .collect(),
+                style: SeriesStyle::Points,
+            });
+        }
+        // the reference from t = T/50 on (its early pressure is singular, p ∝ t^(−1/3))
+        let n = first["t_s"].len();
+        let t0 = 0.02 * first["t_s"][n - 1];
+        series.push(Series {
+            label: "universal KGD solution".into(),
+            points: (1..n)
+                .filter(|&i| first["t_s"][i] >= t0)
+                .map(|i| (first["t_s"][i], first[ref_col][i]))
+                .collect(),
+            style: SeriesStyle::Line,
+        });
+        LinePlot {
+            title: format!("{name}: runs against the universal KGD solution"),
+            x_label: "t [s]".into(),
+            y_label: y_label.into(),
+            log_log: false,
+            series,
+        }
+        .write_svg(&out.join(format!("compare-{name}.svg")))?;
+    }
+    // differences against the first run at shared times
+    println!(
+        "| t [s] | run | ℓ vs {0} | w(0) vs {0} | p(0) vs {0} |",
+        runs[0].0
+    );
+    println!("|---|---|---|---|---|");
+    for (label, h) in runs.iter().skip(1) {
+        let n = first["t_s"].len();
+        for i in (n / 2..n).step_by((n / 24).max(1)) {
+            let t = first["t_s"][i];
+            let ts = &h["t_s"];
+            let Some(j) = ts.windows(2).position(|w| w[0] <= t && t <= w[1]) else {
+                continue;
+            };
+            let th = if ts[j + 1] > ts[j] {
+                (t - ts[j]) / (ts[j + 1] - ts[j])
+            } else {
+                0.0
+            };
+            let at = |c: &str| h[c][j] + th * (h[c][j + 1] - h[c][j]);
+            let d = |c: &str| 100.0 * (at(c) / first[c][i] - 1.0);
+            println!(
+                "| {t:.3} | {label} | {:+.2} % | {:+.2} % | {:+.2} % |",
+                d("half_length_m"),
+                d("inlet_aperture_m"),
+                d("inlet_pressure_pa")
+            );
+        }
+    }
+    println!("plots in {}", out.display());
+    Ok(())
+}
