@@ -9,7 +9,10 @@
 //! `<out dir>/compare-half-length.svg`, `compare-inlet-aperture.svg`,
 //! `compare-inlet-pressure.svg` (one marker series per run, the reference as a line) and
 //! prints, at twelve times of the first run's history in its second half, the relative
-//! differences of ℓ, w(0), p(0) of every run (interpolated linearly in time) against the first.
+//! differences of ℓ, w(0), p(0) of every run (interpolated linearly in time) against the first,
+//! then the crack tip at the last output (`profiles.csv`): opening and net pressure of every
+//! run at the stations of the first run in the outer fifth of its half-length (x > 0), with
+//! the universal solution's.
 use hydrofrac::output::{LinePlot, Series, SeriesStyle};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -40,19 +43,66 @@ fn read_history(dir: &Path) -> Result<BTreeMap<String, Vec<f64>>, Box<dyn std::e
     Ok(cols)
 }
 
+/// The last output's profile of a run: (x, opening, pressure, reference opening, reference
+/// pressure), x > 0 only, sorted by x.
+type Profile = Vec<[f64; 5]>;
+
+fn last_profile(dir: &Path) -> Result<Profile, Box<dyn std::error::Error>> {
+    let path = dir.join("profiles.csv");
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| {
+                    if v.is_empty() {
+                        Ok(f64::NAN)
+                    } else {
+                        v.parse()
+                    }
+                })
+                .collect::<Result<Vec<f64>, _>>()
+        })
+        .collect::<Result<_, _>>()?;
+    let t_last = rows.iter().map(|r| r[0]).fold(f64::NEG_INFINITY, f64::max);
+    let mut p: Profile = rows
+        .iter()
+        .filter(|r| r[0] == t_last && r[1] > 0.0)
+        .map(|r| [r[1], r[2], r[3], r[4], r[5]])
+        .collect();
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    Ok(p)
+}
+
+/// Linear interpolation of column `k` of a profile at x (NaN outside).
+fn at_x(p: &Profile, x: f64, k: usize) -> f64 {
+    p.windows(2)
+        .find(|w| w[0][0] <= x && x <= w[1][0])
+        .map_or(f64::NAN, |w| {
+            let th = (x - w[0][0]) / (w[1][0] - w[0][0]);
+            w[0][k] + th * (w[1][k] - w[0][k])
+        })
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let out = PathBuf::from(
         args.next()
             .ok_or("usage: compare_runs <out dir> label=dir …")?,
     );
-    let runs: Vec<(String, BTreeMap<String, Vec<f64>>)> = args
+    let dirs: Vec<(String, PathBuf)> = args
         .map(|a| {
             let (label, dir) = a
                 .split_once('=')
                 .ok_or(format!("{a}: expected label=dir"))?;
-            Ok((label.to_owned(), read_history(Path::new(dir))?))
+            Ok((label.to_owned(), PathBuf::from(dir)))
         })
+        .collect::<Result<_, Box<dyn std::error::Error>>>()?;
+    let runs: Vec<(String, BTreeMap<String, Vec<f64>>)> = dirs
+        .iter()
+        .map(|(l, d)| Ok((l.clone(), read_history(d)?)))
         .collect::<Result<_, Box<dyn std::error::Error>>>()?;
     let first = &runs.first().ok_or("no runs given")?.1;
     let quantities = [
@@ -133,6 +183,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 d("inlet_pressure_pa")
             );
         }
+    }
+    // the tip at the last output
+    let profiles: Vec<Profile> = dirs
+        .iter()
+        .map(|(_, d)| last_profile(d))
+        .collect::<Result<_, _>>()?;
+    let p0 = &profiles[0];
+    let l0 = runs[0].1["half_length_m"]
+        .last()
+        .copied()
+        .unwrap_or(f64::NAN);
+    print!(
+        "\ntip at the last output (ℓ of {} = {:.2} mm):\n| x/ℓ |",
+        runs[0].0,
+        l0 * 1e3
+    );
+    for (label, _) in &runs {
+        print!(" w {label} [mm] | p {label} [Pa] |");
+    }
+    println!(" w ref [mm] | p ref [Pa] |");
+    println!("|---|{}---|---|", "---|---|".repeat(runs.len()));
+    for row in p0.iter().filter(|r| r[0] > 0.8 * l0 && r[0] < 1.1 * l0) {
+        let x = row[0];
+        print!("| {:.3} |", x / l0);
+        for p in &profiles {
+            print!(" {:.3} | {:.0} |", at_x(p, x, 1) * 1e3, at_x(p, x, 2));
+        }
+        println!(" {:.3} | {:.0} |", row[3] * 1e3, row[4]);
     }
     println!("plots in {}", out.display());
     Ok(())
