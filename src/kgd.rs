@@ -527,13 +527,14 @@ impl KgdScene {
                 // lattice's artificial compressibility cannot wait for a held-load subcycle:
                 // docs/validation/lattice.md)
                 let n = spec.lattice.lattice_steps_per_fem_step;
-                // n lattice steps per FEM step: the macro step n Δt_lat; the lattice subcycles
-                // (the cycle's ⌊Δt/Δt_lat⌋ + 1 substeps run n whole lattice steps in all)
+                // n lattice steps per FEM step: the macro step n Δt_lat (1 − 1e-9), so that the
+                // cycle's ⌊Δt/Δt_lat⌋ + 1 substeps are n, each running one lattice step (the
+                // lattice keeps its own clock and runs the whole steps nearest to it)
                 let dt = fluid.units().dt();
                 let (max_step, lockstep) = if n == 1 {
                     (dt, true)
                 } else {
-                    (f64::from(n) * dt, false)
+                    (f64::from(n) * dt * (1.0 - 1e-9), false)
                 };
                 (SceneFluid::Lattice(Box::new(fluid)), max_step, lockstep)
             }

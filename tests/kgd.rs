@@ -507,10 +507,10 @@ fn lattice_scene_pressurises_and_breaks_down_within_the_lattice_limits() {
     let lf = scene.cycle().fluid.lattice().expect("a lattice scene");
     let dx = lf.units().dx();
     assert!((dx - 0.558e-3).abs() < 0.01e-3, "dx = {dx}");
-    assert_eq!(
-        scene.cycle().config().max_step,
-        2.0 * lf.units().dt(),
-        "the FEM steps at two lattice steps"
+    let ratio = scene.cycle().config().max_step / lf.units().dt();
+    assert!(
+        (ratio - 2.0).abs() < 1e-8,
+        "the FEM steps at two lattice steps: {ratio}"
     );
     let h = lattice_steps(&spec, 500);
     let p_w = spec.numerics.well_prepressure * spec.cohesive.strength;
