@@ -1,9 +1,10 @@
-//! One coupling cycle of scene A with the lattice fluid (`scenes/scene_a_lattice.toml`: the
-//! FEM steps at the lattice step, one FEM step per lattice step) and its parts: the solid's
-//! predicted faces, the lattice's geometry update (the faces mapped onto the cells they cut:
-//! solid fractions, links, wall velocities), the lattice step (collision, streaming, injection,
-//! cavitation floor, face forces), the force transfer to the face segments, and the solid's
-//! load update and explicit FEM step.
+//! One coupling cycle of scene A with the lattice fluid (`scenes/scene_a_lattice.toml`: one FEM
+//! step of n = `lattice.lattice_steps_per_fem_step` lattice steps, the lattice subcycling) and
+//! its parts: the solid's faces at both ends of the step and their interpolation, the lattice's
+//! geometry update (the faces mapped onto the cells they cut: solid fractions, links, wall
+//! velocities), the lattice step (collision, streaming, injection, cavitation floor, face
+//! forces), the force transfer to the face segments (n of each), and the solid's load update
+//! and explicit FEM step (one).
 //!
 //! The scene (h = 1.11 mm, 15 396 T3; Δx = 0.558 mm, 431 × 30 cells) is first run to t = 0.3 s
 //! (crack ℓ ≈ 25 mm), then each part is timed on that state and the whole cycle by stepping on.
@@ -40,56 +41,61 @@ fn mean_time(n: u32, mut f: impl FnMut()) -> f64 {
 fn bench(c: &mut Criterion) {
     let mut scene = scene_at(0.3);
     let rate = scene.spec.injection.rate;
+    let n = f64::from(scene.spec.lattice.lattice_steps_per_fem_step);
     let cy = scene.cycle_mut();
     let dt = cy.config().max_step;
-    let pred = cy.solid.predicted_boundary(dt, 1);
+    let h = dt / n;
     let step = FluidStep {
-        dt,
-        response_time2: cy.solid.response_time2(dt, &[1.0]),
+        dt: h,
+        response_time2: 0.0,
     };
     let now = cy.solid.boundary();
     let loads = cy.fluid.loads(&now).expect("loads");
     println!(
-        "scene A (lattice) at t = {:.3} s: {} crack stations, lattice dt = {dt:.3e} s",
+        "scene A (lattice) at t = {:.3} s: {} crack stations, FEM step {dt:.3e} s = {n} lattice \
+         steps",
         cy.time(),
         now.cracks.first().map_or(0, |k| k.upper.len())
     );
-    let n = 300;
+    // one FEM step of the fluid-fast cycle: the solid steps once, then the lattice takes n
+    // substeps, each on the faces interpolated between the solid's two states
+    let reps = 300;
     let parts = [
         (
-            "solid: predicted faces",
-            mean_time(n, || {
-                black_box(cy.solid.predicted_boundary(dt, 1));
+            "solid: faces at both ends + interpolation (1×)",
+            mean_time(reps, || {
+                let b = cy.solid.boundary();
+                black_box(b.interpolate(&now, 0.5));
             }),
         ),
         (
-            "lattice: geometry update",
-            mean_time(n, || {
-                cy.fluid.update_geometry(&pred, &step).expect("geometry");
+            "lattice: geometry update (n×)",
+            n * mean_time(reps, || {
+                cy.fluid.update_geometry(&now, &step).expect("geometry");
             }),
         ),
         (
-            "lattice: step + face forces",
-            mean_time(n, || {
-                cy.fluid.advance(dt, rate).expect("advance");
+            "lattice: one step + injection + floor + face forces (n×)",
+            n * mean_time(reps, || {
+                cy.fluid.advance(h, rate).expect("advance");
             }),
         ),
         (
-            "transfer: face loads",
-            mean_time(n, || {
+            "transfer: face loads (n×)",
+            n * mean_time(reps, || {
                 black_box(cy.fluid.loads(&now).expect("loads"));
             }),
         ),
         (
-            "solid: apply loads + FEM step",
-            mean_time(n, || {
+            "solid: apply loads + FEM step (1×)",
+            mean_time(reps, || {
                 cy.solid.apply_loads(&loads).expect("apply");
                 cy.solid.advance(dt).expect("advance");
             }),
         ),
     ];
     let sum: f64 = parts.iter().map(|p| p.1).sum();
-    let whole = mean_time(n, || {
+    let whole = mean_time(reps, || {
         cy.step().expect("cycle step");
     });
     println!("| part | time | share of the parts' sum |");

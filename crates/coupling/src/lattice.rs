@@ -571,6 +571,9 @@ pub struct LatticeFluid {
     v0: f64,
     since_check: u64,
     well: [f64; 2],
+    /// the source now on the lattice (cells, lattice rate): re-set only when it changes (each
+    /// change rebuilds the kernel plan of the source rows)
+    source: Option<(Vec<(usize, usize)>, f64)>,
 }
 
 fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -641,6 +644,7 @@ impl LatticeFluid {
             v0: 0.0,
             since_check: 0,
             well: [0.0; 2],
+            source: None,
         })
     }
     /// The unit conversion.
@@ -1084,12 +1088,17 @@ impl FluidModel for LatticeFluid {
             .volume_rate_to_lattice(self.pending_volume / (n as f64 * h));
         self.injected += self.pending_volume;
         self.pending_volume = 0.0;
+        if self
+            .source
+            .as_ref()
+            .is_none_or(|(c, q)| *c != cells || *q != q_lat)
         {
             let lat = self.lat_mut();
             lat.clear_sources();
             if q_lat != 0.0 {
                 lat.add_source(&cells, q_lat)?;
             }
+            self.source = Some((cells, q_lat));
         }
         let floor = self.cfg.cavitation_pressure.map(|pc| {
             self.units
