@@ -1684,7 +1684,10 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     cfg.expected_max_speed = 1.5 * spec.injection.rate / (2.0 * at_quarter.opening);
     cfg.well_radius = 1.5 * dx;
     cfg.monitor_every = 10;
-    cfg.gap_closure = l.gap_closure.then(hydrofrac_lbm::GapClosure::default);
+    cfg.gap_closure = l.gap_closure.then(|| hydrofrac_lbm::GapClosure {
+        gap_trt_magic: l.gap_closure_trt.then_some(hydrofrac_lbm::GAP_TRT_MAGIC),
+        ..hydrofrac_lbm::GapClosure::default()
+    });
     cfg.cavitation_pressure = spec
         .numerics
         .fluid_lag

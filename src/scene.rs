@@ -214,6 +214,12 @@ pub struct LatticeSpec {
     /// Sub-grid closure of gaps narrower than a few cells (`hydrofrac_lbm::GapClosure`).
     /// Default `false`.
     pub gap_closure: bool,
+    /// `true`: the closed gaps collide with TRT (Λ = 3/16, the lbm crate's default gap
+    /// collision); `false` (default): with the lattice's own collision. In a closed slot whose
+    /// faces meet at the tips the TRT gap collision is unstable (δp/p0 passes 0.1 within
+    /// 200 steps, walls at rest or moving, docs/validation/lattice.md); the lattice's own is not
+    /// there, but neither keeps a coupled KGD scene stable yet (same page).
+    pub gap_closure_trt: bool,
     /// Largest number of lattice steps the run may take (> 0); a scene that needs more is
     /// refused before anything is allocated, with its cost. Default 1e6 (about 10 minutes
     /// of a scene-A-sized band on 2 cores).
@@ -233,6 +239,7 @@ impl Default for LatticeSpec {
             tau: 0.666,
             collision: LatticeCollision::Bgk,
             gap_closure: false,
+            gap_closure_trt: false,
             max_steps: 1e6,
             lattice_steps_per_fem_step: 1,
         }
