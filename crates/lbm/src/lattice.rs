@@ -1734,7 +1734,31 @@ impl<T: Real> Lattice<T> {
             }
             let m = (len * samples_per_cell).ceil().max(1.0) as usize;
             let ds = len / m as f64;
-            for i in 0..m {
+            // only the samples that can lie in the region: t ∈ [lo, hi] from the edge's
+            // crossings of the grid box (one sample of margin; the test below stays exact), so
+            // the long closing edges far outside the grid cost nothing
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            for (p0, d, top) in [
+                (a[0], b[0] - a[0], nx as f64),
+                (a[1], b[1] - a[1], ny as f64),
+            ] {
+                if d == 0.0 {
+                    if p0 < 0.0 || p0 > top {
+                        hi = -1.0;
+                    }
+                } else {
+                    let (t0, t1) = ((0.0 - p0) / d, (top - p0) / d);
+                    lo = lo.max(t0.min(t1));
+                    hi = hi.min(t0.max(t1));
+                }
+            }
+            if hi < lo {
+                continue;
+            }
+            let mf = m as f64;
+            let i_lo = ((lo * mf - 0.5).floor() - 1.0).max(0.0) as usize;
+            let i_hi = (((hi * mf - 0.5).ceil() + 1.0).max(0.0) as usize).min(m - 1);
+            for i in i_lo..=i_hi {
                 let t = (i as f64 + 0.5) / m as f64;
                 let px = a[0] + t * (b[0] - a[0]);
                 let py = a[1] + t * (b[1] - a[1]);
