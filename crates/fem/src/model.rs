@@ -568,7 +568,20 @@ impl<L: CohesiveLaw> Model<L> {
     }
     /// The energies at the current time.
     pub fn energies(&self) -> Energies {
-        self.energies
+        // the laws' own bookkeeping is evaluated when asked for (it is not part of the
+        // balance residual, and every cohesive point costs a law evaluation)
+        let mut e = self.energies;
+        let (mut rev, mut dis) = (0.0, 0.0);
+        for (cidx, s) in self.coh.iter().enumerate() {
+            for q in 0..2 {
+                let r = self.laws[cidx].evaluate(&s.states[q], s.open[q][0], s.open[q][1]);
+                rev += s.weight * r.reversible_energy;
+                dis += s.weight * self.laws[cidx].dissipated_energy(&s.states[q]);
+            }
+        }
+        e.cohesive_reversible = rev;
+        e.cohesive_dissipated = dis;
+        e
     }
     /// The Dirichlet condition of every dof.
     pub fn constraints(&self) -> &[Constraint] {
@@ -1685,19 +1698,9 @@ impl<L: CohesiveLaw> Model<L> {
         e.staggered = stag_k + stag_u;
         let kin = self.kinetic();
         let strain = self.strain_energy();
-        let (mut rev, mut dis) = (0.0, 0.0);
-        for (cidx, s) in self.coh.iter().enumerate() {
-            for q in 0..2 {
-                let r = self.laws[cidx].evaluate(&s.states[q], s.open[q][0], s.open[q][1]);
-                rev += s.weight * r.reversible_energy;
-                dis += s.weight * self.laws[cidx].dissipated_energy(&s.states[q]);
-            }
-        }
         let e = &mut self.energies;
         e.kinetic = kin;
         e.strain = strain;
-        e.cohesive_reversible = rev;
-        e.cohesive_dissipated = dis;
         e.residual =
             e.kinetic + e.strain + e.cohesive_work + e.damping - e.external_work - e.initial;
         if !(kin.is_finite() && strain.is_finite()) {
