@@ -190,6 +190,9 @@ pub struct Model<L: CohesiveLaw> {
     f_user: Vec<f64>,
     f0: Vec<f64>,
     g_prev: Vec<f64>,
+    /// per-step work arrays of `advance` (half-step velocity, previous displacement, previous
+    /// damping force, new external force), kept to avoid four allocations per step
+    step_bufs: [Vec<f64>; 4],
     mass: Vec<f64>,
     cons: Vec<Constraint>,
     // elements
@@ -256,6 +259,7 @@ impl<L: CohesiveLaw> Model<L> {
             f_user: vec![],
             f0: vec![],
             g_prev: vec![],
+            step_bufs: Default::default(),
             mass: vec![],
             cons: vec![],
             conn: vec![],
@@ -1544,7 +1548,10 @@ impl<L: CohesiveLaw> Model<L> {
         let t_half = self.time + h;
         let ramp_half = self.ramp(t_half);
         // 1. half-step velocity v_{n+1/2} = v_n + dt/2 (F_n/m − c v_n − C_abs v_n / m)
-        let mut vh = vec![0.0; 2 * nn];
+        let [mut vh, mut u_prev, mut damp_force_prev, mut g_new] =
+            std::mem::take(&mut self.step_bufs);
+        vh.clear();
+        vh.resize(2 * nn, 0.0);
         for i in 0..2 * nn {
             let m = self.mass[i / 2];
             let fi = self.f_ext[i] - self.f_int[i] - self.f_coh[i];
@@ -1565,7 +1572,8 @@ impl<L: CohesiveLaw> Model<L> {
             }
         }
         // damping work, first half: ½ Δu · C v_n
-        let mut damp_force_prev = vec![0.0; 2 * nn];
+        damp_force_prev.clear();
+        damp_force_prev.resize(2 * nn, 0.0);
         for i in 0..2 * nn {
             damp_force_prev[i] = c * self.mass[i / 2] * self.v[i];
         }
@@ -1576,7 +1584,8 @@ impl<L: CohesiveLaw> Model<L> {
             damp_force_prev[2 * n + 1] += cm[2] * vx + cm[1] * vy;
         }
         // 2. u_{n+1}
-        let u_prev = self.u.clone();
+        u_prev.clear();
+        u_prev.extend_from_slice(&self.u);
         for i in 0..2 * nn {
             self.u[i] += dt * vh[i];
         }
@@ -1597,7 +1606,6 @@ impl<L: CohesiveLaw> Model<L> {
             }
         }
         let nn = self.num_nodes();
-        let mut u_prev = u_prev;
         if !new_nodes.is_empty() {
             // new nodes copied their parent's state: extend the step's buffers the same way
             vh.resize(2 * nn, 0.0);
@@ -1617,7 +1625,8 @@ impl<L: CohesiveLaw> Model<L> {
         let ramp_full = self.ramp(self.time);
         self.v.resize(2 * nn, 0.0);
         let denom = 1.0 + h * c;
-        let mut g_new = vec![0.0; 2 * nn];
+        g_new.clear();
+        g_new.resize(2 * nn, 0.0);
         for i in 0..2 * nn {
             let m = self.mass[i / 2];
             let fi = self.f_ext[i] - self.f_int[i] - self.f_coh[i];
@@ -1690,7 +1699,8 @@ impl<L: CohesiveLaw> Model<L> {
                 w_damp += 0.5 * (self.u[2 * n + 1] - u_prev[2 * n + 1]) * fy;
             }
         }
-        self.g_prev = g_new;
+        std::mem::swap(&mut self.g_prev, &mut g_new);
+        self.step_bufs = [vh, u_prev, damp_force_prev, g_new];
         let e = &mut self.energies;
         e.external_work += w_ext;
         e.damping += w_damp;
