@@ -12,12 +12,14 @@
 //! shares (docs/performance.md).
 //!
 //! `cargo bench --bench lattice_cycle -- --warm-up-time 1 --measurement-time 3`
+mod common;
+
+use common::{mean_time, print_shares};
 use criterion::{Criterion, criterion_group, criterion_main};
 use hydrofrac::kgd::KgdScene;
 use hydrofrac::scene::SceneSpec;
 use hydrofrac_coupling::{FluidModel, FluidStep, SolidModel};
 use std::hint::black_box;
-use std::time::Instant;
 
 fn scene_at(t: f64) -> KgdScene {
     let s =
@@ -27,15 +29,6 @@ fn scene_at(t: f64) -> KgdScene {
         scene.cycle_mut().step().expect("scene A (lattice) runs");
     }
     scene
-}
-
-/// Mean wall time (s) of `f` over `n` calls.
-fn mean_time(n: u32, mut f: impl FnMut()) -> f64 {
-    let t = Instant::now();
-    for _ in 0..n {
-        f();
-    }
-    t.elapsed().as_secs_f64() / f64::from(n)
 }
 
 fn bench(c: &mut Criterion) {
@@ -94,20 +87,10 @@ fn bench(c: &mut Criterion) {
             }),
         ),
     ];
-    let sum: f64 = parts.iter().map(|p| p.1).sum();
     let whole = mean_time(reps, || {
         cy.step().expect("cycle step");
     });
-    println!("| part | time | share of the parts' sum |");
-    println!("|---|---|---|");
-    for (name, t) in parts {
-        println!("| {name} | {:.1} µs | {:.1} % |", t * 1e6, 100.0 * t / sum);
-    }
-    println!(
-        "| sum of the parts | {:.1} µs | 100 % |\n| whole cycle step (measured) | {:.1} µs | |",
-        sum * 1e6,
-        whole * 1e6
-    );
+    print_shares(&parts, whole);
 
     let mut g = c.benchmark_group("scene_a_lattice_cycle");
     g.sample_size(20);
