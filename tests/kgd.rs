@@ -594,3 +594,57 @@ fn lattice_edges_are_typed_errors_or_stable_runs() {
         other => panic!("expected LatticeTooExpensive, got {:?}", other.err()),
     }
 }
+
+/// Scene A with the lattice fluid to T = 4 s against the universal solution and the lubrication
+/// run on the same mesh (`scenes/scene_a.toml`), on the points of issue 9 that hold
+/// (docs/validation/lattice.md §6): p(0) within 10 % of the universal solution and w(0) within
+/// 3 % of the lubrication run (interpolated in time) at ≥ 8 of the outputs in [T/4, T]; the
+/// lattice's Mach and δp/p0 below its hard limits and the fluid in fully solid cells ≤ 1e-3 of
+/// the injected volume over the run; finite outputs. Measured: p(0) −1.6 … −8.7 %, w(0)
+/// −2.1 … −2.7 % of the lubrication run, fluid in solid cells 9.5e-4. Not asserted because it
+/// does not hold yet: ℓ (+8.9 … +14.6 % against the universal solution, +4.8 … +5.9 % against
+/// the lubrication run; the under-resolved tip) and the 0.5 % volume balance (4.4 %).
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 4–7 min (feature slow-tests)"
+)]
+fn scene_a_lattice_pressure_and_opening_follow_the_references() {
+    let lub = {
+        let mut scene = KgdScene::new(&scene_a()).unwrap();
+        scene.run(|_| {}).unwrap();
+        scene.history
+    };
+    let spec = scene_a_lattice();
+    let mut scene = KgdScene::new(&spec).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    let w_lub = |t: f64| {
+        let i = lub
+            .windows(2)
+            .position(|w| w[0].t <= t && t <= w[1].t)
+            .unwrap();
+        let (a, b) = (&lub[i], &lub[i + 1]);
+        a.inlet_aperture + (t - a.t) / (b.t - a.t) * (b.inlet_aperture - a.inlet_aperture)
+    };
+    let within = summary
+        .comparisons
+        .iter()
+        .filter(|c| c.error[2].abs() < 0.10 && (c.sim[1] / w_lub(c.t) - 1.0).abs() < 0.03)
+        .count();
+    assert!(
+        within >= 8,
+        "{within} of {} outputs: {:?}",
+        summary.comparisons.len(),
+        summary
+            .comparisons
+            .iter()
+            .map(|c| (c.t, c.error[2], c.sim[1] / w_lub(c.t) - 1.0))
+            .collect::<Vec<_>>()
+    );
+    let l = summary.lattice.expect("a lattice scene");
+    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    assert!(l.max_in_solid_cells <= 1e-3, "{l:?}");
+    for s in &scene.history {
+        assert!(s.inlet_pressure.is_finite() && s.inlet_aperture.is_finite());
+    }
+}
