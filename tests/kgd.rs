@@ -648,3 +648,44 @@ fn scene_a_lattice_pressure_and_opening_follow_the_references() {
         assert!(s.inlet_pressure.is_finite() && s.inlet_aperture.is_finite());
     }
 }
+
+/// The lattice shut-in scene (`scenes/shutin_b_lattice.toml`, 4–5 min) shows the seed's pressure
+/// history: the well pressurises above its pre-pressure and breaks down (the pressure peak
+/// before the crack grows past the well); the crack then propagates and, after shut-in, arrests
+/// by the reference of `shut_in_fracture_arrests_at_the_arrest_reference` (its tolerances and
+/// their reasons: ℓ within 10 % of the arrest reference, K = p(0)√(πℓ) in [0.95, 1.25] K_Ic,
+/// pressure uniform along the crack — here to 5 %, the lattice's δp carrying its own
+/// compressibility and tip cells); within the limits, never a NaN. Measured: breakdown 19.0 kPa
+/// at 0.015 s, ℓ −1.1 % of the arrest reference, K = 1.12 K_Ic, spread 1.1 %.
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 4–5 min (feature slow-tests)"
+)]
+fn lattice_shut_in_pressurises_breaks_down_propagates_and_arrests() {
+    let s = SceneSpec::from_toml_str(include_str!("../scenes/shutin_b_lattice.toml")).unwrap();
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    let p_w = s.numerics.well_prepressure * s.cohesive.strength;
+    assert!(
+        summary.breakdown.1 > 3.0 * p_w,
+        "breakdown {:?}",
+        summary.breakdown
+    );
+    let c = summary.shut_in.expect("the scene shuts in before its end");
+    assert!(c.sim[0] > c.length_at_shut_in + 3.0 * scene.element_size());
+    assert!(
+        c.error[0].abs() < 0.10,
+        "arrest length error {}",
+        c.error[0]
+    );
+    let k_arrest = c.sim[2] * (std::f64::consts::PI * c.sim[0]).sqrt() / s.fracture_toughness();
+    assert!(
+        (0.95..1.25).contains(&k_arrest),
+        "arrested at K = {k_arrest} K_Ic"
+    );
+    assert!(c.pressure_spread < 0.05, "spread {}", c.pressure_spread);
+    let l = summary.lattice.expect("a lattice scene");
+    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
+}
