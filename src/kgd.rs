@@ -24,6 +24,13 @@
 //!   fluid solve per FEM step with rekicked loads ([`FemSolid::with_rekicked_loads`]); otherwise
 //!   the solid subcycles (the fluid step is `numerics.fluid_step_ratio` FEM steps). Either way
 //!   the solid hands the fluid its predicted free face positions ([`FemSolid`]).
+//! * **Or the lattice** (`fluid.model = "lattice"`, section `[lattice]`): the D2Q9
+//!   lattice-Boltzmann fluid ([`LatticeFluid`]) on the band over the fracturable zone, Δx =
+//!   w(0, T)/10 by default, carrying p − σ0, with a cavitation floor at
+//!   `numerics.cavitation_pressure` when `numerics.fluid_lag`; the FEM steps at
+//!   `lattice.lattice_steps_per_fem_step` lattice steps and the lattice subcycles (one: lockstep).
+//!   Priced before anything is allocated: a scene above `lattice.max_steps` or beyond the
+//!   lattice's Mach or δp/p0 limits is refused with [`KgdError::LatticeTooExpensive`].
 //!
 //! ## Summary
 //! [`Summary`] holds the errors against the universal solution at the outputs in
@@ -523,11 +530,11 @@ impl KgdScene {
             Some(mut lc) => {
                 lc.initial_pressure = p_w + sigma0;
                 let fluid = LatticeFluid::new(lc)?;
-                // the FEM steps at the lattice step, one solid step per lattice step (the
-                // lattice's artificial compressibility cannot wait for a held-load subcycle:
-                // docs/validation/lattice.md)
+                // the FEM steps at n lattice steps (n = 1: lockstep), far below its own limit:
+                // the lattice's artificial compressibility cannot wait for a held-load subcycle
+                // of many lattice steps (docs/validation/lattice.md)
                 let n = spec.lattice.lattice_steps_per_fem_step;
-                // n lattice steps per FEM step: the macro step n Δt_lat (1 − 1e-9), so that the
+                // the macro step n Δt_lat (1 − 1e-9), so that the
                 // cycle's ⌊Δt/Δt_lat⌋ + 1 substeps are n, each running one lattice step (the
                 // lattice keeps its own clock and runs the whole steps nearest to it)
                 let dt = fluid.units().dt();

@@ -221,8 +221,8 @@ pub struct LatticeSpec {
     /// there, but neither keeps a coupled KGD scene stable yet (same page).
     pub gap_closure_trt: bool,
     /// Largest number of lattice steps the run may take (> 0); a scene that needs more is
-    /// refused before anything is allocated, with its cost. Default 1e6 (about 10 minutes
-    /// of a scene-A-sized band on 2 cores).
+    /// refused before anything is allocated, with its cost. Default 1e6 (scene A's 4 s are
+    /// 1.8e5 steps, about 4 minutes on 2 cores).
     pub max_steps: f64,
     /// Lattice steps per FEM step (integer ≥ 1). Default 1: the FEM steps at the lattice
     /// step, both in lockstep (the lattice's artificial compressibility answers a volume
