@@ -689,3 +689,57 @@ fn lattice_shut_in_pressurises_breaks_down_propagates_and_arrests() {
     assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
     assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
 }
+
+/// Scene B with the lattice fluid (`scenes/scene_b_lattice.toml`, 9–12 min with its lubrication
+/// twin) against issue 9's criterion: ℓ and w(0) within 5 % and p(0) within 10 % of the universal
+/// solution at ≥ 8 of the outputs in [T/4, T], and ℓ and w(0) within 3 % of the lubrication run
+/// on the same mesh (`scenes/scene_b.toml`, interpolated in time) at those outputs; the lattice's
+/// limits; finite outputs. Measured: all 12 within, ℓ +2.6 … +3.4 %, w(0) and p(0) within
+/// 2.3 %; ℓ +0.1 … +1.3 % of the lubrication run. (Its volume balance, 6.5 %, is not asserted.)
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 9–12 min (feature slow-tests)"
+)]
+fn scene_b_lattice_follows_the_universal_solution_and_the_lubrication_run() {
+    let lub = {
+        let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_b.toml")).unwrap();
+        let mut scene = KgdScene::new(&s).unwrap();
+        scene.run(|_| {}).unwrap();
+        scene.history
+    };
+    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| {
+        let i = lub
+            .windows(2)
+            .position(|w| w[0].t <= t && t <= w[1].t)
+            .unwrap();
+        let (a, b) = (&lub[i], &lub[i + 1]);
+        f(a) + (t - a.t) / (b.t - a.t) * (f(b) - f(a))
+    };
+    let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_b_lattice.toml")).unwrap();
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    let ok = |c: &hydrofrac::kgd::Comparison| {
+        let l = c.sim[0] / at(c.t, |s| s.half_length) - 1.0;
+        let w = c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0;
+        c.error[0].abs() < 0.05
+            && c.error[1].abs() < 0.05
+            && c.error[2].abs() < 0.10
+            && l.abs() < 0.03
+            && w.abs() < 0.03
+    };
+    let within = summary.comparisons.iter().filter(|c| ok(c)).count();
+    assert!(
+        within >= 8,
+        "{within} of {}: {:?}",
+        summary.comparisons.len(),
+        summary
+            .comparisons
+            .iter()
+            .map(|c| c.error)
+            .collect::<Vec<_>>()
+    );
+    let l = summary.lattice.expect("a lattice scene");
+    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
+}
