@@ -38,9 +38,16 @@
 //! none when the cycle's substeps are shorter than Δt); the volume Q·dt of every call is
 //! injected exactly over the steps that run (carried over when none runs).
 //!
-//! **Injection** is an lbm source spread over the active cells whose centres lie within
-//! [`LatticeConfig::well_radius`] of the well (at least the nearest active cell within three
-//! cells), re-selected at every call as the faces move.
+//! **Injection** is an lbm source spread over the mostly fluid (ε < ½) active cells whose
+//! centres lie within [`LatticeConfig::well_radius`] of the well (else the least solid active
+//! cell within three cells), re-selected at every call as the faces move and re-set on the
+//! lattice only when it changes.
+//!
+//! **Cavitation** ([`LatticeConfig::cavitation_pressure`]): after every lattice step, cells whose
+//! pressure fell below the cavitation pressure are held at it by adding fluid at rest
+//! (`hydrofrac_lbm::Lattice::apply_cavitation`) — the vapour-filled lag near a tip that opens
+//! faster than the fluid follows; without it the nearly solid cells at a KGD scene's tips fall
+//! past the δp/p0 limit.
 //!
 //! **Loads.** The static opening load must come from the face traction
 //! `Lattice::face_forces` (sampled δp and viscous stress along each edge; the momentum exchange
@@ -54,7 +61,8 @@
 //!
 //! **Volume balance** ([`LatticeFluid::balance`]): injected = geometric crack volume change +
 //! compressibility storage ΔΣδp/p0 (lattice's own measure, partial cells at full volume) − fluid
-//! created in cells that open + fluid lost in cells that close with no active neighbour + residual.
+//! created in cells that open − cavitation fill + fluid lost in cells that close with no active
+//! neighbour + residual.
 //!
 //! Not done yet (issue 9): growth of the band with the crack (the region is fixed; a crack
 //! must stay inside it), several cracks (only one is a fluid path; other cracks are rock), a
