@@ -564,7 +564,7 @@ fn lattice_scene_is_identical_with_one_and_two_threads() {
 /// an injection rate 1e5 × scene A's breaks the Mach or δp/p0 limit and is refused before the
 /// first step, with the lattice's cost in the message.
 #[test]
-fn lattice_edges_are_typed_errors_or_stable_runs() {
+fn lattice_edges_are_refused_or_stop_with_typed_errors() {
     let mut s = scene_a_lattice();
     s.lattice.tau = 0.505;
     match KgdScene::new(&s) {
