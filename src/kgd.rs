@@ -1589,9 +1589,15 @@ pub const LATTICE_TAU: f64 = 0.6;
 pub fn lattice_budget(
     spec: &SceneSpec,
 ) -> Result<hydrofrac_coupling::lattice::ExcursionBudget, KgdError> {
-    use hydrofrac_coupling::lattice::{LatticeConfig, Region};
     spec.validate()?;
-    let reference = universal_reference(spec)?;
+    excursion_budget(spec, &universal_reference(spec)?)
+}
+
+/// [`lattice_budget`] on an already solved reference.
+fn excursion_budget(
+    spec: &SceneSpec,
+    reference: &KgdSolution,
+) -> Result<hydrofrac_coupling::lattice::ExcursionBudget, KgdError> {
     let t_end = spec.run.end_time.min(spec.injection.shut_in_time);
     let at_end = reference.inlet(t_end)?;
     let at_quarter = reference.inlet(0.25 * t_end)?;
@@ -1702,7 +1708,7 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     let refuse = |reason: String| -> Result<LatticeConfig, KgdError> {
         Err(KgdError::LatticeTooExpensive {
             reason,
-            budget: lattice_budget(spec)?,
+            budget: excursion_budget(spec, reference)?,
             limit: l.max_steps,
         })
     };

@@ -438,8 +438,8 @@ fn seed_table1_g20_follows_the_universal_solution() {
 }
 
 /// The seed's Table 1 with `fluid.model = "lattice"` loads and is refused up front with what the
-/// lattice would cost (at 10 cells across w(0, T) its pressures break the lattice's δp/p0
-/// limit many times over). The figure is the lattice
+/// lattice would cost (at 10 cells across w(0, T) its outflow breaks the lattice's Mach limit,
+/// Ma 0.58, and its pressures the δp/p0 limit many times over). The figure is the lattice
 /// excursion budget (lbm.md §1.4: steps per simulated second (τ − ½)δp/(μ C) for δp/p0 = C at
 /// τ = 0.6, δp = p(0) at T/4): the seed's Table 1 needs about 1e9 steps per simulated second
 /// (kgd.md §6: "about 1e9"), scene A about 3e4 (kgd.md §7.2: 1.84e5 steps for its 4 s at τ = 0.67).
@@ -474,6 +474,21 @@ fn lattice_scenes_report_their_cost_up_front() {
         "scene A: {:e} steps/s",
         a.steps_per_simulated_second
     );
+}
+
+/// `f` of a run's history at time `t`, interpolated linearly between the samples around it
+/// (another run's output times need not be among them).
+fn interpolated(
+    history: &[hydrofrac::kgd::Sample],
+    t: f64,
+    f: fn(&hydrofrac::kgd::Sample) -> f64,
+) -> f64 {
+    let i = history
+        .windows(2)
+        .position(|w| w[0].t <= t && t <= w[1].t)
+        .unwrap();
+    let (a, b) = (&history[i], &history[i + 1]);
+    f(a) + (t - a.t) / (b.t - a.t) * (f(b) - f(a))
 }
 
 fn scene_a_lattice() -> SceneSpec {
@@ -618,14 +633,7 @@ fn scene_a_lattice_pressure_and_opening_follow_the_references() {
     let spec = scene_a_lattice();
     let mut scene = KgdScene::new(&spec).unwrap();
     let summary = scene.run(|_| {}).unwrap();
-    let w_lub = |t: f64| {
-        let i = lub
-            .windows(2)
-            .position(|w| w[0].t <= t && t <= w[1].t)
-            .unwrap();
-        let (a, b) = (&lub[i], &lub[i + 1]);
-        a.inlet_aperture + (t - a.t) / (b.t - a.t) * (b.inlet_aperture - a.inlet_aperture)
-    };
+    let w_lub = |t: f64| interpolated(&lub, t, |s| s.inlet_aperture);
     let within = summary
         .comparisons
         .iter()
@@ -708,14 +716,7 @@ fn scene_b_lattice_follows_the_universal_solution_and_the_lubrication_run() {
         scene.run(|_| {}).unwrap();
         scene.history
     };
-    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| {
-        let i = lub
-            .windows(2)
-            .position(|w| w[0].t <= t && t <= w[1].t)
-            .unwrap();
-        let (a, b) = (&lub[i], &lub[i + 1]);
-        f(a) + (t - a.t) / (b.t - a.t) * (f(b) - f(a))
-    };
+    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
     let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_b_lattice.toml")).unwrap();
     let mut scene = KgdScene::new(&s).unwrap();
     let summary = scene.run(|_| {}).unwrap();
