@@ -598,8 +598,7 @@ impl<T: Real> Lattice<T> {
     /// Cavitation floor: raises the stored (post-collision) δp = Σ_α p_α of every active cell
     /// that fell below `dp_min` (lattice units, < 0) back to `dp_min` by adding fluid at rest,
     /// p_α += w_α (dp_min − δp) (Σ w_α e_α = 0: the total momentum is unchanged), and returns
-    /// the fluid added,
-    /// Σ Δδp (the volume of the vapour-filled lag in units of p0·cells, like
+    /// the fluid added, Σ Δδp (the volume of the vapour-filled lag in units of p0·cells, like
     /// [`Lattice::total_mass`]). This is the lattice form of a fluid lag at the cavitation
     /// pressure: near a crack tip that opens faster than the viscous fluid can follow, the
     /// pressure may not fall below the vapour pressure, and the cells the fluid cannot reach
