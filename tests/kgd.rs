@@ -610,6 +610,72 @@ fn lattice_edges_are_refused_or_stop_with_typed_errors() {
     }
 }
 
+fn scene_a_stiff_lattice() -> SceneSpec {
+    SceneSpec::from_toml_str(include_str!("../scenes/scene_a_stiff_lattice.toml")).unwrap()
+}
+
+/// Issue 9's stiff case, first half: a solid 10 × stiffer at the same K
+/// (`scenes/scene_a_stiff_lattice.toml`: E × 10, K_Ic × 10^¾, the same cohesive length, the same
+/// mesh and lattice cell) at scene A's τ = 0.666 instead of the file's 0.55. Its pressures are
+/// 10^⅔ = 4.6 × scene A's, and the breakdown spike passes the lattice's δp/p0 limit (0.114 >
+/// 0.1): the run stops with the typed excursion error before the crack has left the well
+/// region (t < 0.02 s; breakdown is at 0.006 s), never with a NaN in the history. 4–5 s.
+#[test]
+fn stiffer_solid_at_scene_a_tau_stops_on_the_excursion_limit_at_breakdown() {
+    let mut s = scene_a_stiff_lattice();
+    s.lattice.tau = 0.666;
+    let mut scene = KgdScene::new(&s).unwrap();
+    match scene.run(|_| {}) {
+        Err(e @ KgdError::Coupling(_)) => {
+            let m = e.to_string();
+            assert!(m.contains("pressure excursion"), "{m}");
+        }
+        other => panic!("expected the excursion stop, got {other:?}"),
+    }
+    let last = scene.history.last().expect("samples before the stop");
+    assert!(last.t < 0.02, "stopped at {} s", last.t);
+    for x in &scene.history {
+        assert!(x.inlet_pressure.is_finite() && x.inlet_aperture.is_finite());
+    }
+}
+
+/// Issue 9's stiff case, second half: the same solid at the file's τ = 0.55 (p0 ∝ (τ − ½)⁻²,
+/// 11 × scene A's) runs to T = 1 s: the lattice's Mach and δp/p0 below their limits (max δp/p0
+/// 0.042 measured), the subcycling as reported by the run — the FEM's own step (6e-5 s) still
+/// above 2 lattice steps, so 2 lattice steps per FEM step and as many FEM steps as cycles —
+/// breakdown above 3 × the well's pre-pressure, p(0) within issue 9's 10 % of the universal
+/// solution at every output in [T/4, T] (measured −7.6 … −8.8 %) and finite outputs. Its ℓ
+/// (+12.7 … +22.4 %: scene A's over-permeable tip, and at T = 1 s a larger share of the crack)
+/// is not asserted. 4–5 min.
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 4–5 min (feature slow-tests)"
+)]
+fn stiffer_solid_at_the_same_k_runs_at_a_smaller_tau() {
+    let s = scene_a_stiff_lattice();
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    assert_eq!(summary.fluid_substeps, 2);
+    assert_eq!(summary.substeps, 0);
+    assert_eq!(summary.steps.0, summary.steps.1);
+    let l = summary.lattice.expect("a lattice scene");
+    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    let p_w = s.numerics.well_prepressure * s.cohesive.strength;
+    assert!(
+        summary.breakdown.1 > 3.0 * p_w,
+        "breakdown {:?}",
+        summary.breakdown
+    );
+    assert!(summary.comparisons.len() >= 6);
+    for c in &summary.comparisons {
+        assert!(c.error[2].abs() < 0.10, "p(0) at {} s: {}", c.t, c.error[2]);
+    }
+    for x in &scene.history {
+        assert!(x.inlet_pressure.is_finite() && x.inlet_aperture.is_finite());
+    }
+}
+
 /// Scene A with the lattice fluid to T = 4 s against the universal solution and the lubrication
 /// run on the same mesh (`scenes/scene_a.toml`), on the points of issue 9 that hold
 /// (docs/validation/lattice.md §6): p(0) within 10 % of the universal solution and w(0) within

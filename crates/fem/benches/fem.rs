@@ -6,14 +6,20 @@
 //! Besides criterion's figures, a best-of-N table (interleaved copy, read and kernel rounds,
 //! robust against other processes on a shared machine) is printed to stderr with bandwidth
 //! ratios: to the copy kernel (the issue's limit, read + write counted) and to a read-only
-//! stream kernel (the internal force is a read stream: ~76 of its 84 B/element are reads).
+//! stream kernel (the internal force is a read stream: ~76 of its 84 B/element are reads),
+//! each run on the same number of threads as the kernel it is compared with (a 2-thread
+//! kernel against a 1-thread copy would overstate its ratio where one core does not saturate
+//! the memory system); the 2-thread limits are never taken below the 1-thread ones.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hydrofrac_fem::{BilinearLaw, ElasticMaterial, Model};
 use hydrofrac_topo::generate::StructuredRectangle;
 use std::hint::black_box;
 use std::time::Instant;
 
-/// Copy kernel: 2 × 256 MiB arrays (beyond the last-level cache); read + write counted.
+/// Copy kernel: 2 × 256 MiB arrays (beyond the last-level cache); read + write counted. Run
+/// inside a rayon pool, the arrays are split into one chunk per thread of the pool (chunks of
+/// ≥ 128 MiB: `memcpy` then streams its stores past the cache, as a single-thread copy of the
+/// whole array does; 4-MiB chunks took about 1.5 × the time on the 2026-12 AMD VM).
 struct Copy {
     src: Vec<f64>,
     dst: Vec<f64>,
@@ -30,19 +36,32 @@ impl Copy {
         2.0 * 8.0 * self.src.len() as f64
     }
     fn run(&mut self) {
-        self.dst.copy_from_slice(black_box(&self.src));
+        use rayon::prelude::*;
+        let chunk = self.src.len().div_ceil(rayon::current_num_threads());
+        self.dst
+            .par_chunks_mut(chunk)
+            .zip(black_box(&self.src).par_chunks(chunk))
+            .for_each(|(d, s)| d.copy_from_slice(s));
         black_box(&self.dst);
     }
-    /// Read-only stream: sums the 256 MiB source (8 independent partial sums); bytes counted
-    /// are the 256 MiB read.
+    /// Read-only stream: sums the 256 MiB source (8 independent partial sums per chunk, one
+    /// chunk per thread of the pool); bytes counted are the 256 MiB read.
     fn read(&self) -> f64 {
-        let mut acc = [0.0f64; 8];
-        for c in black_box(&self.src).as_chunks::<8>().0 {
-            for (a, x) in acc.iter_mut().zip(c) {
-                *a += x;
-            }
-        }
-        black_box(acc.iter().sum())
+        use rayon::prelude::*;
+        let chunk = self.src.len().div_ceil(rayon::current_num_threads());
+        let s: f64 = black_box(&self.src)
+            .par_chunks(chunk)
+            .map(|c| {
+                let mut acc = [0.0f64; 8];
+                for c in c.as_chunks::<8>().0 {
+                    for (a, x) in acc.iter_mut().zip(c) {
+                        *a += x;
+                    }
+                }
+                acc.iter().sum::<f64>()
+            })
+            .sum();
+        black_box(s)
     }
     fn read_bytes(&self) -> f64 {
         8.0 * self.src.len() as f64
@@ -135,18 +154,18 @@ fn bench(c: &mut Criterion) {
 
     // best-of-N, interleaved so that copy and kernels see the same machine load
     let rounds = 15;
-    let mut tc = vec![];
-    let mut tr = vec![];
+    let mut tc = vec![vec![]; 2];
+    let mut tr = vec![vec![]; 2];
     let mut tk = vec![vec![]; 4];
     for _ in 0..rounds {
-        let s = Instant::now();
-        copy.run();
-        tc.push(s.elapsed().as_secs_f64());
-        let s = Instant::now();
-        copy.read();
-        tr.push(s.elapsed().as_secs_f64());
         for (p, pool) in pools.iter().enumerate() {
             pool.install(|| {
+                let s = Instant::now();
+                copy.run();
+                tc[p].push(s.elapsed().as_secs_f64());
+                let s = Instant::now();
+                copy.read();
+                tr[p].push(s.elapsed().as_secs_f64());
                 let s = Instant::now();
                 model.update_internal_force();
                 tk[2 * p].push(s.elapsed().as_secs_f64());
@@ -156,21 +175,29 @@ fn bench(c: &mut Criterion) {
             });
         }
     }
-    let (cb, cm) = best_and_median(tc);
-    let bw = copy.bytes() / cb;
-    let (rb, rm) = best_and_median(tr);
-    let rbw = copy.read_bytes() / rb;
     let gib = (1u64 << 30) as f64;
-    eprintln!(
-        "best of {rounds}: copy {:.1} ms (median {:.1}) = {:.2} GiB/s; read-only 256 MiB {:.1} ms \
-         (median {:.1}) = {:.2} GiB/s",
-        1e3 * cb,
-        1e3 * cm,
-        bw / gib,
-        1e3 * rb,
-        1e3 * rm,
-        rbw / gib
-    );
+    let mut bw = [0.0; 2];
+    let mut rbw = [0.0; 2];
+    for p in 0..2 {
+        let (cb, cm) = best_and_median(std::mem::take(&mut tc[p]));
+        bw[p] = copy.bytes() / cb;
+        let (rb, rm) = best_and_median(std::mem::take(&mut tr[p]));
+        rbw[p] = copy.read_bytes() / rb;
+        eprintln!(
+            "best of {rounds}: {} thread(s): copy {:.1} ms (median {:.1}) = {:.2} GiB/s; \
+             read-only 256 MiB {:.1} ms (median {:.1}) = {:.2} GiB/s",
+            p + 1,
+            1e3 * cb,
+            1e3 * cm,
+            bw[p] / gib,
+            1e3 * rb,
+            1e3 * rm,
+            rbw[p] / gib
+        );
+    }
+    // what one thread moves, two can: the 2-thread limits are at least the 1-thread ones
+    bw[1] = bw[1].max(bw[0]);
+    rbw[1] = rbw[1].max(rbw[0]);
     for (k, t) in tk.into_iter().enumerate() {
         let (b, m) = best_and_median(t);
         let (name, bytes) = if k % 2 == 0 {
@@ -187,17 +214,19 @@ fn bench(c: &mut Criterion) {
             1e9 * b / ne,
             ne / b / 1e6,
             bytes / b / gib,
-            bytes / b / bw,
-            bytes / b / rbw
+            bytes / b / bw[k / 2],
+            bytes / b / rbw[k / 2]
         );
     }
 
     let mut g = c.benchmark_group("fem");
     g.sample_size(10);
-    g.throughput(Throughput::Bytes(copy.bytes() as u64));
-    g.bench_function("copy_256MiB", |b| b.iter(|| copy.run()));
     for (p, pool) in pools.iter().enumerate() {
         let threads = p + 1;
+        g.throughput(Throughput::Bytes(copy.bytes() as u64));
+        g.bench_function(format!("copy_256MiB_{threads}_threads"), |b| {
+            pool.install(|| b.iter(|| copy.run()))
+        });
         g.throughput(Throughput::Bytes(fused_bytes as u64));
         g.bench_function(
             format!("internal_force_1M_elements_{threads}_threads"),
