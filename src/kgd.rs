@@ -996,7 +996,16 @@ impl KgdScene {
 
     /// Runs to `run.end_time`, calling `progress(t)` after every fluid step; keeps the history,
     /// the profiles and VTK snapshots at the output times.
-    pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Result<Summary, KgdError> {
+    pub fn run(&mut self, progress: impl FnMut(f64) + Send) -> Result<Summary, KgdError> {
+        // the whole run on a worker of the current rayon pool: the solid's and the lattice's
+        // parallel loops then start on a worker, so a loop too small to split (one force tile,
+        // a short lattice band) runs inline instead of being handed from the calling thread to
+        // the pool and back at every step (same results: the loops' partition never changes
+        // their arithmetic)
+        rayon::scope(|_| self.run_on_pool(progress))
+    }
+
+    fn run_on_pool(&mut self, mut progress: impl FnMut(f64)) -> Result<Summary, KgdError> {
         let start = std::time::Instant::now();
         let t_end = self.spec.run.end_time;
         let n_out = self.spec.run.outputs;

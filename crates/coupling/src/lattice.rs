@@ -203,6 +203,11 @@ pub struct LatticeConfig {
     /// [`VolumeBalance::cavitated`] — the vapour-filled lag of the lubrication fluid's
     /// `FrontModel::Lag`. `None` (default): no floor.
     pub cavitation_pressure: Option<f64>,
+    /// Fewest cells one parallel task of a lattice step takes
+    /// (`hydrofrac_lbm::Lattice::set_min_cells_per_task`; default
+    /// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`): a crack band smaller than that is stepped
+    /// by one task. Results do not depend on it.
+    pub min_cells_per_task: usize,
 }
 
 impl LatticeConfig {
@@ -227,6 +232,7 @@ impl LatticeConfig {
             monitor_every: 1,
             gap_closure: None,
             cavitation_pressure: None,
+            min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
         }
     }
 
@@ -626,7 +632,8 @@ impl LatticeFluid {
                 velocity: [0.0, 0.0],
             };
         }
-        let lattice = Lattice::new(lc)?;
+        let mut lattice = Lattice::new(lc)?;
+        lattice.set_min_cells_per_task(cfg.min_cells_per_task);
         Ok(LatticeFluid {
             cfg,
             units,

@@ -374,11 +374,12 @@ fn injection_into_a_rigid_closed_slot_stops_at_the_pressure_limit_with_a_typed_e
 fn load_bits() -> Vec<u64> {
     let (len, h0, n, v) = (6.4e-3, 0.6e-3, 16, 5e-3);
     let q = (len - len / n as f64) * 2.0 * v;
-    let mut f = LatticeFluid::new(config(Region {
+    let mut cfg = config(Region {
         origin: [0.0, 0.0],
         size: [8e-3, 2.1e-3],
-    }))
-    .unwrap();
+    });
+    cfg.min_cells_per_task = 1; // one row per task (the default steps this grid as one task)
+    let mut f = LatticeFluid::new(cfg).unwrap();
     let mut b = slot([0.8e-3, 1.03e-3], len, h0, n, 0.0, v);
     for k in 0..300 {
         b = slot(

@@ -79,7 +79,7 @@ mod model;
 mod ppr_law;
 
 pub use model::{
-    Constraint, Dof, Energies, ExtrinsicOptions, InsertionCriterion, MassScaling, Model,
-    RelaxReport, Side, TimeStepInfo,
+    Constraint, DEFAULT_MIN_ITEMS_PER_TASK, Dof, Energies, ExtrinsicOptions, InsertionCriterion,
+    MassScaling, Model, RelaxReport, Side, TimeStepInfo,
 };
 pub use timestep::LambdaEstimate;

@@ -21,6 +21,9 @@ const CHUNK: usize = 2048;
 /// tile's forces (256 KiB) and displacement window in L2.
 const TILE: usize = 16384;
 
+/// Default of [`Model::set_min_items_per_task`].
+pub const DEFAULT_MIN_ITEMS_PER_TASK: usize = 16_384;
+
 /// The fused kernel is used while it recomputes at most this many times the element count
 /// (elements shared by two tiles are computed by both); beyond, the two-pass kernel is used.
 const MAX_TILE_REDUNDANCY: f64 = 1.5;
@@ -180,6 +183,8 @@ pub struct Model<L: CohesiveLaw> {
     law: L,
     safety: f64,
     check_dt: bool,
+    /// fewest elements, cohesive elements or candidates one parallel task takes
+    min_items_per_task: usize,
     // nodal
     x0: Vec<f64>,
     u: Vec<f64>,
@@ -250,6 +255,7 @@ impl<L: CohesiveLaw> Model<L> {
             law,
             safety: 0.9,
             check_dt: true,
+            min_items_per_task: DEFAULT_MIN_ITEMS_PER_TASK,
             x0: vec![],
             u: vec![],
             v: vec![],
@@ -885,6 +891,16 @@ impl<L: CohesiveLaw> Model<L> {
         Ok(())
     }
 
+    /// Fewest items one parallel task of the step takes — bulk elements of the element loops,
+    /// cohesive elements, insertion candidates (default [`DEFAULT_MIN_ITEMS_PER_TASK`]; 0 is
+    /// taken as 1). A loop over fewer items is one task: the worker that meets it runs it
+    /// inline instead of waking another thread for a few microseconds of work. Results do not
+    /// depend on it (every item is computed on its own and gathered in a fixed order); 1 gives
+    /// the finest split, which the determinism tests use.
+    pub fn set_min_items_per_task(&mut self, n: usize) {
+        self.min_items_per_task = n.max(1);
+    }
+
     /// Safety factor of the automatic step (in (0, 1]; default 0.9).
     pub fn set_safety_factor(&mut self, s: f64) -> Result<(), FemError> {
         if !(s > 0.0 && s <= 1.0) {
@@ -1159,22 +1175,28 @@ impl<L: CohesiveLaw> Model<L> {
     /// Two-pass kernel: the element forces of `k` into the per-element buffer `fe` in
     /// parallel, then a parallel per-node gather into `f` in fixed element order.
     fn two_pass(&self, k: &TileKernel<'_>, fe: &mut [[f64; 6]], f: &mut [f64]) {
-        fe.par_chunks_mut(CHUNK).enumerate().for_each(|(c, fc)| {
-            for (i, out) in fc.iter_mut().enumerate() {
-                *out = k.force(c * CHUNK + i);
-            }
-        });
-        gather(&self.gptr, &self.gidx, fe, f);
+        fe.par_chunks_mut(CHUNK)
+            .enumerate()
+            .with_min_len(self.min_items_per_task.div_ceil(CHUNK))
+            .for_each(|(c, fc)| {
+                for (i, out) in fc.iter_mut().enumerate() {
+                    *out = k.force(c * CHUNK + i);
+                }
+            });
+        gather(&self.gptr, &self.gidx, fe, f, self.min_items_per_task);
     }
 
     /// Element stresses at the current displacement into `out` (one per element), in parallel.
     fn stresses_into(&self, out: &mut [[f64; 3]]) {
         let k = self.kernel(&self.u, self.s0.as_deref());
-        out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, sc)| {
-            for (i, s) in sc.iter_mut().enumerate() {
-                *s = k.stress(c * CHUNK + i);
-            }
-        });
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .with_min_len(self.min_items_per_task.div_ceil(CHUNK))
+            .for_each(|(c, sc)| {
+                for (i, s) in sc.iter_mut().enumerate() {
+                    *s = k.stress(c * CHUNK + i);
+                }
+            });
     }
 
     /// Cohesive forces into `f_coh`, updating histories, separations, tractions and the work.
@@ -1190,6 +1212,7 @@ impl<L: CohesiveLaw> Model<L> {
             .coh
             .par_iter_mut()
             .enumerate()
+            .with_min_len(self.min_items_per_task)
             .map(|(c, slot)| {
                 let mut xc = [[0.0; 2]; 4];
                 let mut uc = [[0.0; 2]; 4];
@@ -1756,6 +1779,7 @@ impl<L: CohesiveLaw> Model<L> {
         let (s_nom, t_nom) = law.strengths();
         let hits: Vec<(FacetId, f64, f64)> = cands
             .par_iter()
+            .with_min_len(self.min_items_per_task)
             .filter_map(|c| {
                 let sa = kern.stress(c.elems[0] as usize);
                 let sb = kern.stress(c.elems[1] as usize);
@@ -1882,21 +1906,24 @@ impl<L: CohesiveLaw> Model<L> {
 
 /// f[node] = Σ over the node's (element, local) entries of the element force, in ascending
 /// element order (the same order a serial scatter uses, so the result is bit-identical to it).
-fn gather(gptr: &[u32], gidx: &[u32], fe: &[[f64; 6]], f: &mut [f64]) {
+fn gather(gptr: &[u32], gidx: &[u32], fe: &[[f64; 6]], f: &mut [f64], min_items: usize) {
     let flat = fe.as_flattened();
-    f.par_chunks_mut(2 * CHUNK).enumerate().for_each(|(c, fc)| {
-        for (i, out) in fc.chunks_mut(2).enumerate() {
-            let n = c * CHUNK + i;
-            let (mut fx, mut fy) = (0.0, 0.0);
-            for &k in &gidx[gptr[n] as usize..gptr[n + 1] as usize] {
-                let k = k as usize;
-                fx += flat[k];
-                fy += flat[k + 1];
+    f.par_chunks_mut(2 * CHUNK)
+        .enumerate()
+        .with_min_len(min_items.div_ceil(CHUNK))
+        .for_each(|(c, fc)| {
+            for (i, out) in fc.chunks_mut(2).enumerate() {
+                let n = c * CHUNK + i;
+                let (mut fx, mut fy) = (0.0, 0.0);
+                for &k in &gidx[gptr[n] as usize..gptr[n + 1] as usize] {
+                    let k = k as usize;
+                    fx += flat[k];
+                    fy += flat[k + 1];
+                }
+                out[0] = fx;
+                out[1] = fy;
             }
-            out[0] = fx;
-            out[1] = fy;
-        }
-    });
+        });
 }
 
 impl<L: CohesiveLaw> Model<L> {

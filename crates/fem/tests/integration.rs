@@ -576,6 +576,9 @@ fn serial_equals_parallel_bit_for_bit() {
             let mut m =
                 Model::new(grid(0.6, 0.4, nx, 40, 0.15, 1.0, 21), rock(), spare_law()).unwrap();
             assert!(m.mesh().num_elements() > 4000);
+            // the finest split (one chunk, cohesive element or candidate per task): the default
+            // would run this small model's loops as single tasks
+            m.set_min_items_per_task(1);
             for i in 0..=nx {
                 m.set_constraint(grid_node(nx, i, 0), Dof::Y, Constraint::Fixed)
                     .unwrap();

@@ -197,6 +197,9 @@ const BOUNCE: usize = usize::MAX;
 const UNKNOWN: usize = usize::MAX - 1;
 pub(crate) const NONE: u32 = u32::MAX;
 
+/// Default of [`Lattice::set_min_cells_per_task`].
+pub const DEFAULT_MIN_CELLS_PER_TASK: usize = 16_384;
+
 #[derive(Debug, Clone)]
 struct GenCell {
     x: u32,
@@ -330,6 +333,8 @@ pub struct Lattice<T: Real = f64> {
     plan: Vec<RowPlan>,
     gen_index: Vec<u32>,
     mark: Vec<bool>,
+    /// fewest cells (whole rows) one parallel task of `step` takes
+    min_cells_per_task: usize,
     step: u64,
     obj_forces: Vec<ObjectForce>,
     edge_forces: Vec<Vec<[f64; 2]>>,
@@ -469,6 +474,7 @@ impl<T: Real> Lattice<T> {
             plan: vec![RowPlan::default(); cfg.ny],
             gen_index: vec![NONE; n],
             mark: Vec::new(),
+            min_cells_per_task: DEFAULT_MIN_CELLS_PER_TASK,
             step: 0,
             obj_forces: Vec::new(),
             edge_forces: Vec::new(),
@@ -1408,6 +1414,7 @@ impl<T: Real> Lattice<T> {
                 .par_chunks_mut(9 * nx)
                 .zip(self.plan.par_iter_mut())
                 .enumerate()
+                .with_min_len(self.min_cells_per_task.div_ceil(nx))
                 .for_each(|(y, (d, p))| ctx.row(y, d, p));
         }
         std::mem::swap(&mut self.f, &mut self.g);
@@ -1430,6 +1437,16 @@ impl<T: Real> Lattice<T> {
         }
         self.reduce_forces();
         Ok(())
+    }
+
+    /// Fewest cells (whole rows) one parallel task of [`Self::step`] takes (default
+    /// [`DEFAULT_MIN_CELLS_PER_TASK`]; 0 is taken as 1). A smaller grid — a crack band of a
+    /// few hundred by a few tens of cells — is stepped by one task, run inline by the worker
+    /// that meets it instead of waking another thread for a few microseconds of work. Results
+    /// do not depend on it (the rows are independent); 1 gives one row per task, which the
+    /// determinism tests use.
+    pub fn set_min_cells_per_task(&mut self, n: usize) {
+        self.min_cells_per_task = n.max(1);
     }
 
     /// Runs `n` steps, stopping at the first error.
