@@ -21,8 +21,14 @@ const CHUNK: usize = 2048;
 /// tile's forces (256 KiB) and displacement window in L2.
 const TILE: usize = 16384;
 
-/// Default of [`Model::set_min_items_per_task`].
+/// Default of [`Model::set_min_items_per_task`] (bulk elements).
 pub const DEFAULT_MIN_ITEMS_PER_TASK: usize = 16_384;
+
+/// A cohesive element or an insertion candidate counts as this many bulk elements in
+/// [`Model::set_min_items_per_task`] (an estimate, not a measurement: a law with its powers,
+/// or two element stresses and a criterion, against one element force of a few ns): by
+/// default 1024 of them per task.
+const COSTLY_ITEM_WEIGHT: usize = 16;
 
 /// The fused kernel is used while it recomputes at most this many times the element count
 /// (elements shared by two tiles are computed by both); beyond, the two-pass kernel is used.
@@ -891,12 +897,13 @@ impl<L: CohesiveLaw> Model<L> {
         Ok(())
     }
 
-    /// Fewest items one parallel task of the step takes — bulk elements of the element loops,
-    /// cohesive elements, insertion candidates (default [`DEFAULT_MIN_ITEMS_PER_TASK`]; 0 is
-    /// taken as 1). A loop over fewer items is one task: the worker that meets it runs it
-    /// inline instead of waking another thread for a few microseconds of work. Results do not
-    /// depend on it (every item is computed on its own and gathered in a fixed order); 1 gives
-    /// the finest split, which the determinism tests use.
+    /// Fewest bulk elements one parallel task of the element loops takes (default
+    /// [`DEFAULT_MIN_ITEMS_PER_TASK`]; 0 is taken as 1); the loops over cohesive elements and
+    /// insertion candidates take 1/16 of it (each counted as 16 bulk elements). A loop over
+    /// fewer items is one task: the worker that meets it runs it inline instead of waking
+    /// another thread for a few microseconds of work. Results do not depend on it (every item
+    /// is computed on its own and gathered in a fixed order); 1 gives the finest split, which
+    /// the determinism tests use.
     pub fn set_min_items_per_task(&mut self, n: usize) {
         self.min_items_per_task = n.max(1);
     }
@@ -1212,7 +1219,7 @@ impl<L: CohesiveLaw> Model<L> {
             .coh
             .par_iter_mut()
             .enumerate()
-            .with_min_len(self.min_items_per_task)
+            .with_min_len((self.min_items_per_task / COSTLY_ITEM_WEIGHT).max(1))
             .map(|(c, slot)| {
                 let mut xc = [[0.0; 2]; 4];
                 let mut uc = [[0.0; 2]; 4];
@@ -1779,7 +1786,7 @@ impl<L: CohesiveLaw> Model<L> {
         let (s_nom, t_nom) = law.strengths();
         let hits: Vec<(FacetId, f64, f64)> = cands
             .par_iter()
-            .with_min_len(self.min_items_per_task)
+            .with_min_len((self.min_items_per_task / COSTLY_ITEM_WEIGHT).max(1))
             .filter_map(|c| {
                 let sa = kern.stress(c.elems[0] as usize);
                 let sb = kern.stress(c.elems[1] as usize);
