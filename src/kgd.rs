@@ -995,7 +995,8 @@ impl KgdScene {
     }
 
     /// Runs to `run.end_time`, calling `progress(t)` after every fluid step; keeps the history,
-    /// the profiles and VTK snapshots at the output times.
+    /// the profiles and VTK snapshots at the output times. The run executes on a worker of the
+    /// current rayon pool (the calling thread waits for it), hence `progress: Send`.
     pub fn run(&mut self, progress: impl FnMut(f64) + Send) -> Result<Summary, KgdError> {
         // the whole run on a worker of the current rayon pool: the solid's and the lattice's
         // parallel loops then start on a worker, so a loop too small to split (one force tile,
