@@ -576,6 +576,8 @@ impl KgdScene {
     /// is, the sampled and the directly integrated solid volume, and at the two outermost
     /// non-tip stations of the fluid's path the inverse masses the fluid used, the model's
     /// inverse masses at the same nodes after the step, and the outermost cells' net pressures.
+    /// Lubrication scenes only: the rows read the lubrication fluid's internals, so a lattice
+    /// scene's file holds the header alone.
     pub fn set_step_log(&mut self, path: &Path) -> Result<(), KgdError> {
         let io = |source| SceneError::Io {
             path: path.to_path_buf(),
