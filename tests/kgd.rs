@@ -491,6 +491,18 @@ fn interpolated(
     f(a) + (t - a.t) / (b.t - a.t) * (f(b) - f(a))
 }
 
+/// Every sample's inlet pressure and aperture are finite (no NaN reached the outputs).
+fn assert_finite_inlet(history: &[hydrofrac::kgd::Sample]) {
+    for x in history {
+        assert!(x.inlet_pressure.is_finite() && x.inlet_aperture.is_finite());
+    }
+}
+
+/// The lattice's max Mach and δp/p0 over the run are below its hard limits (0.3, 0.1).
+fn assert_within_lattice_limits(l: &hydrofrac::kgd::LatticeReport) {
+    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+}
+
 fn scene_a_lattice() -> SceneSpec {
     SceneSpec::from_toml_str(include_str!("../scenes/scene_a_lattice.toml")).unwrap()
 }
@@ -595,9 +607,7 @@ fn lattice_edges_are_refused_or_stop_with_typed_errors() {
         Err(KgdError::Coupling(_)) => {}
         other => panic!("expected a typed coupling error, got {other:?}"),
     }
-    for x in &scene.history {
-        assert!(x.inlet_pressure.is_finite() && x.inlet_aperture.is_finite());
-    }
+    assert_finite_inlet(&scene.history);
     let mut s = scene_a_lattice();
     s.injection.rate *= 1e5; // the outflow speed grows like √Q: Mach ≈ 1
     s.lattice.cell_size = 0.558e-3;
@@ -634,9 +644,7 @@ fn stiffer_solid_at_scene_a_tau_stops_on_the_excursion_limit_at_breakdown() {
     }
     let last = scene.history.last().expect("samples before the stop");
     assert!(last.t < 0.02, "stopped at {} s", last.t);
-    for x in &scene.history {
-        assert!(x.inlet_pressure.is_finite() && x.inlet_aperture.is_finite());
-    }
+    assert_finite_inlet(&scene.history);
 }
 
 /// Issue 9's stiff case, second half: the same solid at the file's τ = 0.55 (p0 ∝ (τ − ½)⁻²,
@@ -660,7 +668,7 @@ fn stiffer_solid_at_the_same_k_runs_at_a_smaller_tau() {
     assert_eq!(summary.substeps, 0);
     assert_eq!(summary.steps.0, summary.steps.1);
     let l = summary.lattice.expect("a lattice scene");
-    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    assert_within_lattice_limits(&l);
     let p_w = s.numerics.well_prepressure * s.cohesive.strength;
     assert!(
         summary.breakdown.1 > 3.0 * p_w,
@@ -671,9 +679,7 @@ fn stiffer_solid_at_the_same_k_runs_at_a_smaller_tau() {
     for c in &summary.comparisons {
         assert!(c.error[2].abs() < 0.10, "p(0) at {} s: {}", c.t, c.error[2]);
     }
-    for x in &scene.history {
-        assert!(x.inlet_pressure.is_finite() && x.inlet_aperture.is_finite());
-    }
+    assert_finite_inlet(&scene.history);
 }
 
 /// Scene A with the lattice fluid to T = 4 s against the universal solution and the lubrication
@@ -716,11 +722,9 @@ fn scene_a_lattice_pressure_and_opening_follow_the_references() {
             .collect::<Vec<_>>()
     );
     let l = summary.lattice.expect("a lattice scene");
-    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    assert_within_lattice_limits(&l);
     assert!(l.max_in_solid_cells <= 1e-3, "{l:?}");
-    for s in &scene.history {
-        assert!(s.inlet_pressure.is_finite() && s.inlet_aperture.is_finite());
-    }
+    assert_finite_inlet(&scene.history);
 }
 
 /// The lattice shut-in scene (`scenes/shutin_b_lattice.toml`, 4–5 min) shows the seed's pressure
@@ -760,7 +764,7 @@ fn lattice_shut_in_pressurises_breaks_down_propagates_and_arrests() {
     );
     assert!(c.pressure_spread < 0.05, "spread {}", c.pressure_spread);
     let l = summary.lattice.expect("a lattice scene");
-    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    assert_within_lattice_limits(&l);
     assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
 }
 
@@ -807,6 +811,6 @@ fn scene_b_lattice_follows_the_universal_solution_and_the_lubrication_run() {
             .collect::<Vec<_>>()
     );
     let l = summary.lattice.expect("a lattice scene");
-    assert!(l.max_mach < 0.3 && l.max_dp_over_p0 < 0.1, "{l:?}");
+    assert_within_lattice_limits(&l);
     assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
 }

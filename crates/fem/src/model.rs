@@ -908,6 +908,16 @@ impl<L: CohesiveLaw> Model<L> {
         self.min_items_per_task = n.max(1);
     }
 
+    /// Fewest [`CHUNK`]s of bulk elements one parallel task takes.
+    fn min_chunks_per_task(&self) -> usize {
+        self.min_items_per_task.div_ceil(CHUNK)
+    }
+
+    /// Fewest cohesive elements or insertion candidates one parallel task takes.
+    fn min_costly_items_per_task(&self) -> usize {
+        (self.min_items_per_task / COSTLY_ITEM_WEIGHT).max(1)
+    }
+
     /// Safety factor of the automatic step (in (0, 1]; default 0.9).
     pub fn set_safety_factor(&mut self, s: f64) -> Result<(), FemError> {
         if !(s > 0.0 && s <= 1.0) {
@@ -1184,13 +1194,13 @@ impl<L: CohesiveLaw> Model<L> {
     fn two_pass(&self, k: &TileKernel<'_>, fe: &mut [[f64; 6]], f: &mut [f64]) {
         fe.par_chunks_mut(CHUNK)
             .enumerate()
-            .with_min_len(self.min_items_per_task.div_ceil(CHUNK))
+            .with_min_len(self.min_chunks_per_task())
             .for_each(|(c, fc)| {
                 for (i, out) in fc.iter_mut().enumerate() {
                     *out = k.force(c * CHUNK + i);
                 }
             });
-        gather(&self.gptr, &self.gidx, fe, f, self.min_items_per_task);
+        gather(&self.gptr, &self.gidx, fe, f, self.min_chunks_per_task());
     }
 
     /// Element stresses at the current displacement into `out` (one per element), in parallel.
@@ -1198,7 +1208,7 @@ impl<L: CohesiveLaw> Model<L> {
         let k = self.kernel(&self.u, self.s0.as_deref());
         out.par_chunks_mut(CHUNK)
             .enumerate()
-            .with_min_len(self.min_items_per_task.div_ceil(CHUNK))
+            .with_min_len(self.min_chunks_per_task())
             .for_each(|(c, sc)| {
                 for (i, s) in sc.iter_mut().enumerate() {
                     *s = k.stress(c * CHUNK + i);
@@ -1212,6 +1222,7 @@ impl<L: CohesiveLaw> Model<L> {
         if self.coh.is_empty() {
             return 0.0;
         }
+        let min_len = self.min_costly_items_per_task();
         let x0 = &self.x0;
         let u = &self.u;
         let laws = &self.laws;
@@ -1219,7 +1230,7 @@ impl<L: CohesiveLaw> Model<L> {
             .coh
             .par_iter_mut()
             .enumerate()
-            .with_min_len((self.min_items_per_task / COSTLY_ITEM_WEIGHT).max(1))
+            .with_min_len(min_len)
             .map(|(c, slot)| {
                 let mut xc = [[0.0; 2]; 4];
                 let mut uc = [[0.0; 2]; 4];
@@ -1786,7 +1797,7 @@ impl<L: CohesiveLaw> Model<L> {
         let (s_nom, t_nom) = law.strengths();
         let hits: Vec<(FacetId, f64, f64)> = cands
             .par_iter()
-            .with_min_len((self.min_items_per_task / COSTLY_ITEM_WEIGHT).max(1))
+            .with_min_len(self.min_costly_items_per_task())
             .filter_map(|c| {
                 let sa = kern.stress(c.elems[0] as usize);
                 let sb = kern.stress(c.elems[1] as usize);
@@ -1912,12 +1923,13 @@ impl<L: CohesiveLaw> Model<L> {
 }
 
 /// f[node] = Σ over the node's (element, local) entries of the element force, in ascending
-/// element order (the same order a serial scatter uses, so the result is bit-identical to it).
-fn gather(gptr: &[u32], gidx: &[u32], fe: &[[f64; 6]], f: &mut [f64], min_items: usize) {
+/// element order (the same order a serial scatter uses, so the result is bit-identical to it);
+/// at least `min_chunks` chunks of nodes per parallel task.
+fn gather(gptr: &[u32], gidx: &[u32], fe: &[[f64; 6]], f: &mut [f64], min_chunks: usize) {
     let flat = fe.as_flattened();
     f.par_chunks_mut(2 * CHUNK)
         .enumerate()
-        .with_min_len(min_items.div_ceil(CHUNK))
+        .with_min_len(min_chunks)
         .for_each(|(c, fc)| {
             for (i, out) in fc.chunks_mut(2).enumerate() {
                 let n = c * CHUNK + i;
