@@ -43,6 +43,21 @@ pub enum Dof {
     Y,
 }
 
+/// Net nodal forces `f_ext − f_int − f_coh`, node by node (the explicit step's right-hand side).
+fn net_nodal_forces<'a>(
+    f_ext: &'a [f64],
+    f_int: &'a [f64],
+    f_coh: &'a [f64],
+) -> impl Iterator<Item = [f64; 2]> + 'a {
+    f_ext
+        .as_chunks::<2>()
+        .0
+        .iter()
+        .zip(f_int.as_chunks::<2>().0)
+        .zip(f_coh.as_chunks::<2>().0)
+        .map(|((e, i), c)| [e[0] - i[0] - c[0], e[1] - i[1] - c[1]])
+}
+
 /// A Dirichlet condition on one degree of freedom.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Constraint {
@@ -1593,10 +1608,19 @@ impl<L: CohesiveLaw> Model<L> {
             std::mem::take(&mut self.step_bufs);
         vh.clear();
         vh.resize(2 * nn, 0.0);
-        for i in 0..2 * nn {
-            let m = self.mass[i / 2];
-            let fi = self.f_ext[i] - self.f_int[i] - self.f_coh[i];
-            vh[i] = self.v[i] + h * (fi / m - c * self.v[i]);
+        // (loops over slices, node by node: no bounds checks or reloads, same expressions)
+        let net = net_nodal_forces(&self.f_ext, &self.f_int, &self.f_coh);
+        for (((vh, v), fi), &m) in vh
+            .as_chunks_mut::<2>()
+            .0
+            .iter_mut()
+            .zip(self.v.as_chunks::<2>().0)
+            .zip(net)
+            .zip(&self.mass[..nn])
+        {
+            for k in 0..2 {
+                vh[k] = v[k] + h * (fi[k] / m - c * v[k]);
+            }
         }
         for &(n, cm) in &self.absorb {
             let n = n as usize;
@@ -1615,8 +1639,16 @@ impl<L: CohesiveLaw> Model<L> {
         // damping work, first half: ½ Δu · C v_n
         damp_force_prev.clear();
         damp_force_prev.resize(2 * nn, 0.0);
-        for i in 0..2 * nn {
-            damp_force_prev[i] = c * self.mass[i / 2] * self.v[i];
+        for ((d, v), &m) in damp_force_prev
+            .as_chunks_mut::<2>()
+            .0
+            .iter_mut()
+            .zip(self.v.as_chunks::<2>().0)
+            .zip(&self.mass[..nn])
+        {
+            for k in 0..2 {
+                d[k] = c * m * v[k];
+            }
         }
         for &(n, cm) in &self.absorb {
             let n = n as usize;
@@ -1627,8 +1659,8 @@ impl<L: CohesiveLaw> Model<L> {
         // 2. u_{n+1}
         u_prev.clear();
         u_prev.extend_from_slice(&self.u);
-        for i in 0..2 * nn {
-            self.u[i] += dt * vh[i];
+        for (u, &vh) in self.u[..2 * nn].iter_mut().zip(&vh[..2 * nn]) {
+            *u += dt * vh;
         }
         self.time += dt;
         self.last_dt = dt;
@@ -1667,12 +1699,19 @@ impl<L: CohesiveLaw> Model<L> {
         self.v.resize(2 * nn, 0.0);
         let denom = 1.0 + h * c;
         g_new.clear();
-        g_new.resize(2 * nn, 0.0);
-        for i in 0..2 * nn {
-            let m = self.mass[i / 2];
-            let fi = self.f_ext[i] - self.f_int[i] - self.f_coh[i];
-            self.v[i] = (vh[i] + h * fi / m) / denom;
-            g_new[i] = self.f_ext[i];
+        g_new.extend_from_slice(&self.f_ext[..2 * nn]);
+        let net = net_nodal_forces(&self.f_ext, &self.f_int, &self.f_coh);
+        for (((v, vh), fi), &m) in self.v[..2 * nn]
+            .as_chunks_mut::<2>()
+            .0
+            .iter_mut()
+            .zip(vh.as_chunks::<2>().0)
+            .zip(net)
+            .zip(&self.mass[..nn])
+        {
+            for k in 0..2 {
+                v[k] = (vh[k] + h * fi[k] / m) / denom;
+            }
         }
         for &(n, cm) in &self.absorb {
             let n = n as usize;
@@ -1707,26 +1746,28 @@ impl<L: CohesiveLaw> Model<L> {
         let mut w_damp = 0.0;
         let mut stag_k = 0.0;
         let mut stag_u = 0.0;
-        for i in 0..2 * nn {
-            let du = self.u[i] - u_prev[i];
-            let g0 = if i < self.g_prev.len() {
-                self.g_prev[i]
-            } else {
-                0.0
-            };
-            w_ext += 0.5 * du * (g0 + g_new[i]);
-            let fd = match self.cons[i] {
-                Constraint::Free => c * self.mass[i / 2] * self.v[i],
-                _ => 0.0,
-            };
-            let fd0 = match self.cons[i] {
-                Constraint::Free => damp_force_prev[i],
-                _ => 0.0,
-            };
-            w_damp += 0.5 * du * (fd0 + fd);
-            stag_k += 0.5 * self.mass[i / 2] * vh[i] * vh[i];
-            stag_u += 0.5 * u_prev[i] * (self.f_int[i] - self.f0[i])
-                + 0.5 * self.f0[i] * (u_prev[i] + self.u[i]);
+        {
+            // local slices (no reloads of the fields); the same sums in the same order
+            let n2 = 2 * nn;
+            let (u, v, cons, mass) = (&self.u[..n2], &self.v[..n2], &self.cons[..n2], &self.mass);
+            let (f_int, f0, g_prev) = (&self.f_int[..n2], &self.f0[..n2], &self.g_prev);
+            let (u_prev, g_new, vh, dfp) = (
+                &u_prev[..n2],
+                &g_new[..n2],
+                &vh[..n2],
+                &damp_force_prev[..n2],
+            );
+            for i in 0..n2 {
+                let du = u[i] - u_prev[i];
+                let g0 = if i < g_prev.len() { g_prev[i] } else { 0.0 };
+                w_ext += 0.5 * du * (g0 + g_new[i]);
+                let free = cons[i] == Constraint::Free;
+                let fd = if free { c * mass[i / 2] * v[i] } else { 0.0 };
+                let fd0 = if free { dfp[i] } else { 0.0 };
+                w_damp += 0.5 * du * (fd0 + fd);
+                stag_k += 0.5 * mass[i / 2] * vh[i] * vh[i];
+                stag_u += 0.5 * u_prev[i] * (f_int[i] - f0[i]) + 0.5 * f0[i] * (u_prev[i] + u[i]);
+            }
         }
         for &(n, cm) in &self.absorb {
             let n = n as usize;

@@ -656,8 +656,15 @@ impl<T: Real> Lattice<T> {
     // ------------------------------------------------------------------ geometry
 
     fn build_col_edges(&self, obj: &SolidObject) -> Vec<Vec<u32>> {
-        let nx = self.cfg.nx;
-        let mut cols = vec![Vec::new(); nx];
+        let mut cols = vec![Vec::new(); self.cfg.nx];
+        Self::fill_col_edges(self.cfg.nx, obj, &mut cols);
+        cols
+    }
+
+    /// The edges of `obj` crossing each column, into `cols` (nx lists, cleared first; their
+    /// buffers are reused).
+    fn fill_col_edges(nx: usize, obj: &SolidObject, cols: &mut [Vec<u32>]) {
+        cols.iter_mut().for_each(Vec::clear);
         for k in 0..obj.edge_count() {
             let (a, b) = obj.edge(k);
             let lo = a[0].min(b[0]).floor().max(0.0);
@@ -669,7 +676,6 @@ impl<T: Real> Lattice<T> {
                 cols[c].push(k as u32);
             }
         }
-        cols
     }
 
     fn nearest_edge(&self, o: usize, p: [f64; 2], x: usize, reach: usize) -> (usize, f64) {
@@ -831,8 +837,10 @@ impl<T: Real> Lattice<T> {
                     mark_edge(a, b, &mut cells);
                 }
             }
-            self.col_edges[k] = self.build_col_edges(&obj);
-            self.edge_forces[k] = vec![[0.0; 2]; obj.edge_count()];
+            Self::fill_col_edges(self.cfg.nx, &obj, &mut self.col_edges[k]);
+            let ef = &mut self.edge_forces[k];
+            ef.clear();
+            ef.resize(obj.edge_count(), [0.0; 2]);
             self.objects[k] = obj;
         }
         cells.sort_unstable();
@@ -883,13 +891,16 @@ impl<T: Real> Lattice<T> {
             cells_recomputed: cells.len(),
             ..Default::default()
         };
-        let mut newk: Vec<(u32, u8, u32, Vec<SolidShare>)> = Vec::with_capacity(cells.len());
+        // new kind, owner and the range of the cell's shares in `flat`
+        let mut newk: Vec<(u32, u8, u32, (usize, usize))> = Vec::with_capacity(cells.len());
+        let mut flat: Vec<SolidShare> = Vec::new();
+        let mut list: Vec<(u32, f64)> = Vec::new();
         let mut ai = 0;
         for &c in cells {
             while ai < acc.len() && acc[ai].0 < c {
                 ai += 1;
             }
-            let mut list: Vec<(u32, f64)> = Vec::new();
+            list.clear();
             while ai < acc.len() && acc[ai].0 == c {
                 list.push((acc[ai].1, acc[ai].2));
                 ai += 1;
@@ -907,9 +918,9 @@ impl<T: Real> Lattice<T> {
                     .max_by(|a, b| a.1.total_cmp(&b.1))
                     .map(|t| t.0)
                     .unwrap_or(0);
-                newk.push((c, kind::SOLID, own, Vec::new()));
+                newk.push((c, kind::SOLID, own, (0, 0)));
             } else if list.is_empty() {
-                newk.push((c, kind::FLUID, NONE, Vec::new()));
+                newk.push((c, kind::FLUID, NONE, (0, 0)));
             } else {
                 let (x, y) = (c as usize % nx, c as usize / nx);
                 let p = [x as f64 + 0.5, y as f64 + 0.5];
@@ -919,38 +930,41 @@ impl<T: Real> Lattice<T> {
                 // (crack tip) B(ε_1) + B(ε_2) < B(ε_1 + ε_2) would count the other face's
                 // solid as fluid and make the cell far too permeable.
                 let b_tot = weight(self.cfg.weighting, tot, tau);
-                let sh = list
-                    .iter()
-                    .map(|&(o, e)| {
-                        let (edge, t) = self.nearest_edge(o as usize, p, x, 2);
-                        SolidShare {
-                            object: o,
-                            eps: e,
-                            b: if list.len() == 1 {
-                                b_tot
-                            } else {
-                                b_tot * e / tot
-                            },
-                            v: self.objects[o as usize].velocity_on_edge(edge, t),
-                            edge: edge as u32,
-                        }
-                    })
-                    .collect();
-                newk.push((c, kind::PARTIAL, NONE, sh));
+                let start = flat.len();
+                flat.extend(list.iter().map(|&(o, e)| {
+                    let (edge, t) = self.nearest_edge(o as usize, p, x, 2);
+                    SolidShare {
+                        object: o,
+                        eps: e,
+                        b: if list.len() == 1 {
+                            b_tot
+                        } else {
+                            b_tot * e / tot
+                        },
+                        v: self.objects[o as usize].velocity_on_edge(edge, t),
+                        edge: edge as u32,
+                    }
+                }));
+                newk.push((c, kind::PARTIAL, NONE, (start, flat.len())));
             }
         }
         // apply
         let mut closed = Vec::new();
         let mut opened = Vec::new();
-        for (c, k, own, sh) in newk {
+        for (c, k, own, (s0, s1)) in newk {
             let ci = c as usize;
             let was = old_active[ci];
             self.kind[ci] = k;
             self.owner[ci] = own;
+            let sh = &flat[s0..s1];
             if sh.is_empty() {
                 self.shares.remove(&c);
+            } else if let Some(v) = self.shares.get_mut(&c) {
+                // the cell's list is reused (no allocation)
+                v.clear();
+                v.extend_from_slice(sh);
             } else {
-                self.shares.insert(c, sh);
+                self.shares.insert(c, sh.to_vec());
             }
             if was && k == kind::SOLID {
                 closed.push(ci);
@@ -1190,7 +1204,9 @@ impl<T: Real> Lattice<T> {
 
     fn rebuild_plan_rows(&mut self, y0: usize, y1: usize) {
         for y in y0..y1 {
-            let p = self.build_row(y);
+            // the row's old plan lends its buffers (no allocation once they are large enough)
+            let mut p = std::mem::take(&mut self.plan[y]);
+            self.build_row(y, &mut p);
             for (i, gc) in p.cells.iter().enumerate() {
                 self.gen_index[y * self.cfg.nx + gc.x as usize] = i as u32;
             }
@@ -1198,11 +1214,18 @@ impl<T: Real> Lattice<T> {
         }
     }
 
-    fn build_row(&self, y: usize) -> RowPlan {
+    /// The plan of row `y`, built into `row` (its contents replaced, its buffers reused).
+    fn build_row(&self, y: usize, row: &mut RowPlan) {
         let (nx, ny) = (self.cfg.nx, self.cfg.ny);
         let per_x = matches!(self.cfg.sides[0], Bc::Periodic);
         let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
-        let mut row = RowPlan::default();
+        row.runs.clear();
+        row.cells.clear();
+        row.psm.clear();
+        row.links.clear();
+        row.drags.clear();
+        row.bad = false;
+        let (any_source, any_drag) = (!self.sources.is_empty(), !self.drag_cells.is_empty());
         let mut run_start: Option<usize> = None;
         for x in 0..nx {
             let c = y * nx + x;
@@ -1218,8 +1241,8 @@ impl<T: Real> Lattice<T> {
             let mut general = k != kind::FLUID
                 || x == 0
                 || x == nx - 1
-                || self.sources.contains_key(&(c as u32))
-                || self.drag_cells.contains_key(&(c as u32));
+                || (any_source && self.sources.contains_key(&(c as u32)))
+                || (any_drag && self.drag_cells.contains_key(&(c as u32)));
             if !general {
                 if (!per_y && (y == 0 || y == ny - 1)) || ny == 1 {
                     general = true;
@@ -1390,8 +1413,9 @@ impl<T: Real> Lattice<T> {
         if let Some(s) = run_start.take() {
             row.runs.push((s as u32, nx as u32));
         }
-        row.forces = vec![[0.0; 2]; row.psm.len() + row.links.len() + row.drags.len()];
-        row
+        row.forces.clear();
+        row.forces
+            .resize(row.psm.len() + row.links.len() + row.drags.len(), [0.0; 2]);
     }
 
     // ------------------------------------------------------------------ kernel
