@@ -265,6 +265,8 @@ pub struct LatticeReport {
     /// Worst relative force and moment mismatch between the lattice's face forces and the
     /// loads handed to the solid.
     pub worst_transfer: (f64, f64),
+    /// Geometry updates of the lattice: (full, wall velocities only; `lattice.geometry_tolerance`).
+    pub geometry_updates: (u64, u64),
 }
 
 /// What a finished run measured.
@@ -1177,6 +1179,7 @@ impl KgdScene {
                     .map(|s| s.in_solid_cells.abs() / s.injected)
                     .fold(0.0, f64::max),
                 worst_transfer: lf.worst_transfer(),
+                geometry_updates: lf.geometry_updates(),
             }
         });
         Ok(Summary {
@@ -1709,6 +1712,7 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     cfg.expected_max_speed = 1.5 * spec.injection.rate / (2.0 * at_quarter.opening);
     cfg.well_radius = 1.5 * dx;
     cfg.monitor_every = 10;
+    cfg.geometry_tolerance = l.geometry_tolerance;
     cfg.gap_closure = l.gap_closure.then(|| hydrofrac_lbm::GapClosure {
         gap_trt_magic: l.gap_closure_trt.then_some(hydrofrac_lbm::GAP_TRT_MAGIC),
         ..hydrofrac_lbm::GapClosure::default()
@@ -1825,7 +1829,8 @@ pub fn summary_table(s: &Summary) -> String {
         out.push_str(&format!(
             "lattice {} x {} cells, dx = {:.3e} m, dt = {:.3e} s, tau = {}: max Mach {:.2e}, \
              max |dp|/p0 {:.3}; at the end ÷ injected: storage {:+.2e}, cavitated (lag) {:.2e}; \
-             max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}\n",
+             max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}; \
+             geometry updates {} full, {} velocity only\n",
             l.grid.0,
             l.grid.1,
             l.dx,
@@ -1837,7 +1842,9 @@ pub fn summary_table(s: &Summary) -> String {
             l.cavitated,
             l.max_in_solid_cells,
             l.worst_transfer.0,
-            l.worst_transfer.1
+            l.worst_transfer.1,
+            l.geometry_updates.0,
+            l.geometry_updates.1
         ));
     }
     out

@@ -230,6 +230,12 @@ pub struct LatticeSpec {
     /// steps of n lattice steps and the lattice subcycles n times under the FEM's faces
     /// (interpolated), the FEM seeing the lattice's loads averaged over its step.
     pub lattice_steps_per_fem_step: u32,
+    /// Geometry tolerance (lattice cells, in [0, ½]). Default 0: the lattice's solid fractions,
+    /// cell kinds and row plans are recomputed from the faces at every lattice step. > 0: only
+    /// once a face vertex has moved more than this since the last such update (or the crack
+    /// grew); in between the wall velocities alone are updated
+    /// (`hydrofrac_coupling::lattice::LatticeConfig::geometry_tolerance`).
+    pub geometry_tolerance: f64,
 }
 
 impl Default for LatticeSpec {
@@ -242,6 +248,7 @@ impl Default for LatticeSpec {
             gap_closure_trt: false,
             max_steps: 1e6,
             lattice_steps_per_fem_step: 1,
+            geometry_tolerance: 0.0,
         }
     }
 }
@@ -484,6 +491,13 @@ impl SceneSpec {
                 key: "lattice.lattice_steps_per_fem_step",
                 value: 0.0,
                 bound: "must be >= 1",
+            });
+        }
+        if !(l.geometry_tolerance >= 0.0 && l.geometry_tolerance <= 0.5) {
+            return Err(SceneError::Parameter {
+                key: "lattice.geometry_tolerance",
+                value: l.geometry_tolerance,
+                bound: "must lie in [0, 0.5] cells",
             });
         }
         Ok(())

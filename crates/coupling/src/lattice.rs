@@ -15,7 +15,10 @@
 //!   are inactive: fully solid cells cost nothing. Near the tips the two faces share cells
 //!   (the lbm crate's shared-cell weighting B(Σε) applies). The far vertices are frozen while
 //!   the tips move less than one cell, so a geometry update only recomputes cells near the
-//!   face segments that moved (`update_objects`, both faces at once).
+//!   face segments that moved (`update_objects`, both faces at once). With
+//!   [`LatticeConfig::geometry_tolerance`] > 0 even that waits until a face vertex has moved
+//!   more than the tolerance since the last full update; in between only the wall velocities
+//!   are refreshed (`update_object_velocities`).
 //! * **wall velocities** are the face node velocities (lattice units); the frozen vertices
 //!   are at rest (they only bound fully solid cells).
 //!
@@ -208,6 +211,13 @@ pub struct LatticeConfig {
     /// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`): a crack band smaller than that is stepped
     /// by one task. Results do not depend on it.
     pub min_cells_per_task: usize,
+    /// Geometry tolerance (lattice cells, in [0, ½]; default 0). While no face vertex has
+    /// moved more than this since the last full geometry update (and the crack has the same
+    /// stations), a geometry update only sets the new wall velocities
+    /// (`hydrofrac_lbm::Lattice::update_object_velocities`): solid fractions, cell kinds and row
+    /// plans stay those of the last full update, whose faces lag the true ones by at most the
+    /// tolerance, at a fraction of the cost. 0: every update is a full one.
+    pub geometry_tolerance: f64,
 }
 
 impl LatticeConfig {
@@ -233,6 +243,7 @@ impl LatticeConfig {
             gap_closure: None,
             cavitation_pressure: None,
             min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
+            geometry_tolerance: 0.0,
         }
     }
 
@@ -379,6 +390,13 @@ impl LatticeConfig {
                 field: "monitor_every",
                 value: 0.0,
                 reason: "must be >= 1",
+            });
+        }
+        if !(self.geometry_tolerance >= 0.0 && self.geometry_tolerance <= 0.5) {
+            return Err(LatticeError::Config {
+                field: "geometry_tolerance",
+                value: self.geometry_tolerance,
+                reason: "must lie in [0, 0.5] cells",
             });
         }
         let excursion = self
@@ -588,7 +606,15 @@ pub struct LatticeFluid {
     /// the source now on the lattice (cells, lattice rate): re-set only when it changes (each
     /// change rebuilds the kernel plan of the source rows)
     source: Option<(Vec<(usize, usize)>, f64)>,
+    /// the two face polygons at the last full geometry update (see [`FullShape`])
+    last_full: Option<FullShape>,
+    /// geometry updates: (full, velocity only)
+    updates: (u64, u64),
 }
+
+/// Vertices of the two face polygons at a full geometry update (lattice units) and their first
+/// face edges.
+type FullShape = ([Vec<[f64; 2]>; 2], [usize; 2]);
 
 fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
@@ -660,6 +686,8 @@ impl LatticeFluid {
             since_check: 0,
             well: [0.0; 2],
             source: None,
+            last_full: None,
+            updates: (0, 0),
         })
     }
     /// The unit conversion.
@@ -732,6 +760,30 @@ impl LatticeFluid {
         let dp = if n > 0 { s / n as f64 } else { 0.0 };
         self.cfg.reference_pressure + self.units.pressure_to_physical(dp)
     }
+    /// Geometry updates so far: (full, velocity only; see [`LatticeConfig::geometry_tolerance`]).
+    pub fn geometry_updates(&self) -> (u64, u64) {
+        self.updates
+    }
+
+    /// Whether the face polygons `up`, `lo` (lattice units) have the vertex counts and face
+    /// edges of the last full update and no vertex moved more than the tolerance since (max
+    /// norm).
+    fn within_tolerance(&self, up: &SolidObject, lo: &SolidObject) -> bool {
+        let tol = self.cfg.geometry_tolerance;
+        let Some((last, offsets)) = self.last_full.as_ref().filter(|_| tol > 0.0) else {
+            return false;
+        };
+        *offsets == self.offsets
+            && [up, lo].iter().zip(last).all(|(now, then)| {
+                now.vertices().len() == then.len()
+                    && now
+                        .vertices()
+                        .iter()
+                        .zip(then)
+                        .all(|(a, b)| (a[0] - b[0]).abs() <= tol && (a[1] - b[1]).abs() <= tol)
+            })
+    }
+
     /// Volume accounts since the first geometry update.
     pub fn balance(&self) -> VolumeBalance {
         let lat = self.lattice();
@@ -1048,6 +1100,13 @@ impl FluidModel for LatticeFluid {
             let dp0 = self
                 .units
                 .pressure_to_lattice(self.cfg.initial_pressure - self.cfg.reference_pressure);
+            if self.cfg.geometry_tolerance > 0.0 {
+                self.last_full = Some((
+                    [up.vertices().to_vec(), lo.vertices().to_vec()],
+                    self.offsets,
+                ));
+            }
+            self.updates.0 += 1;
             let lat = self.lat_mut();
             lat.set_objects(vec![up, lo])?;
             lat.set_equilibrium(|_, _| (dp0, [0.0, 0.0]));
@@ -1056,7 +1115,22 @@ impl FluidModel for LatticeFluid {
             self.faces = Some(c);
             self.check_limits()?;
             self.evaluate_forces()?;
+        } else if self.within_tolerance(&up, &lo) {
+            // the faces moved less than the tolerance since the last full update: new wall
+            // velocities only (same stations, so the segment forces still fit)
+            let lat = self.lat_mut();
+            lat.update_object_velocities(0, up.velocities())?;
+            lat.update_object_velocities(1, lo.velocities())?;
+            self.updates.1 += 1;
+            self.faces = Some(c);
         } else {
+            if self.cfg.geometry_tolerance > 0.0 {
+                self.last_full = Some((
+                    [up.vertices().to_vec(), lo.vertices().to_vec()],
+                    self.offsets,
+                ));
+            }
+            self.updates.0 += 1;
             let upd = self.lat_mut().update_objects(vec![(0, up), (1, lo)])?;
             self.created += upd.mass_created;
             self.lost += upd.mass_lost;

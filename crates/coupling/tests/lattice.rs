@@ -197,6 +197,16 @@ fn static_pressurised_slot_load_is_p_times_length_and_transfer_is_conserved() {
 /// balance, the mean pressure at half time and at the end, and the closed-slot pressure rise
 /// over the second half.
 fn opening_run(rect: bool, len: f64) -> (VolumeBalance, f64, f64, f64, Monitor) {
+    let (bal, p_half, p_end, rise, m, _) = opening_run_with(rect, len, 0.0);
+    (bal, p_half, p_end, rise, m)
+}
+
+/// [`opening_run`] with a geometry tolerance (cells); also returns the geometry update counts.
+fn opening_run_with(
+    rect: bool,
+    len: f64,
+    tolerance: f64,
+) -> (VolumeBalance, f64, f64, f64, Monitor, (u64, u64)) {
     let (h0, n) = (0.6e-3, (len / 0.4e-3).round() as usize);
     let v = 5e-3;
     let geo = |h: f64| {
@@ -218,6 +228,7 @@ fn opening_run(rect: bool, len: f64) -> (VolumeBalance, f64, f64, f64, Monitor) 
     });
     cfg.expected_max_speed = q / (2.0 * h0);
     cfg.expected_max_excursion = 500.0;
+    cfg.geometry_tolerance = tolerance;
     let mut f = LatticeFluid::new(cfg).unwrap();
     let steps = 3000;
     let (mut p_half, mut v_half) = (0.0, 0.0);
@@ -236,7 +247,14 @@ fn opening_run(rect: bool, len: f64) -> (VolumeBalance, f64, f64, f64, Monitor) 
     assert!(f.worst_transfer().0 < 1e-12, "{:?}", f.worst_transfer());
     let k_bulk = RHO * (DX / DT).powi(2) / 3.0;
     let closed_rise = k_bulk * q * (steps / 2) as f64 * DT / v_half;
-    (bal, p_half, f.mean_pressure(), closed_rise, f.monitor())
+    (
+        bal,
+        p_half,
+        f.mean_pressure(),
+        closed_rise,
+        f.monitor(),
+        f.geometry_updates(),
+    )
 }
 
 #[test]
@@ -269,6 +287,45 @@ fn injection_into_a_slot_opening_at_the_matching_rate_keeps_pressure_and_volume(
     assert!(r96.abs() < 5e-3);
     assert!(r48.abs() < 1e-3 && r96.abs() < 1e-3);
     assert!((p_end - p_half).abs() < 0.02 * rise);
+}
+
+#[test]
+fn geometry_tolerance_holds_the_opening_slot_balance_with_few_full_updates() {
+    // The opening slot of the test above (faces at 5e-4 cells per step) with a geometry
+    // tolerance of 0.05 cells: the solid fractions are recomputed only when a face vertex has
+    // moved 0.05 cells (every ≈ 100 steps), the wall velocities every step. References: the
+    // same volume balance (the issue's 0.5 %) and pressure constancy (2 % of the closed-slot
+    // rise) as the exact run, and the exact run itself (tolerance 0: only full updates).
+    let (exact, .., counts0) = opening_run_with(true, 9.6e-3, 0.0);
+    let (bal, p_half, p_end, rise, _, counts) = opening_run_with(true, 9.6e-3, 0.05);
+    let r = bal.residual() / bal.injected;
+    println!(
+        "tolerance 0.05 cells: residual {r:.3e} (exact {:.3e}); mean p − σ0 {:.2} → {:.2} Pa \
+         (closed rise {rise:.0} Pa); updates full / velocity only {counts:?} (exact {counts0:?})",
+        exact.residual() / exact.injected,
+        p_half - SIGMA0,
+        p_end - SIGMA0
+    );
+    assert_eq!(counts0.1, 0);
+    assert!(
+        counts.1 > 0 && counts.0 * 50 < counts.0 + counts.1,
+        "{counts:?}"
+    );
+    assert!(r.abs() < 5e-3);
+    assert!((p_end - p_half).abs() < 0.02 * rise);
+    // a tolerance beyond half a cell is refused up front, naming the field
+    let mut c = config(Region {
+        origin: [0.0, 0.0],
+        size: [8e-3, 2e-3],
+    });
+    c.geometry_tolerance = 0.6;
+    assert!(matches!(
+        LatticeFluid::new(c),
+        Err(LatticeError::Config {
+            field: "geometry_tolerance",
+            ..
+        })
+    ));
 }
 
 #[test]

@@ -64,6 +64,24 @@ impl SolidObject {
     pub fn velocities(&self) -> &[[f64; 2]] {
         &self.velocities
     }
+    /// Replaces the vertex velocities (lattice units), keeping the shape.
+    ///
+    /// Errors ([`LbmError::Geometry`], object index 0): a count other than the vertex count,
+    /// or non-finite velocities.
+    pub fn set_velocities(&mut self, velocities: &[[f64; 2]]) -> Result<(), LbmError> {
+        let err = |reason| LbmError::Geometry { object: 0, reason };
+        if velocities.len() != self.vertices.len() {
+            return Err(err("one velocity per vertex is required"));
+        }
+        if velocities
+            .iter()
+            .any(|v| !(v[0].is_finite() && v[1].is_finite()))
+        {
+            return Err(err("velocities must be finite"));
+        }
+        self.velocities.copy_from_slice(velocities);
+        Ok(())
+    }
     /// Number of edges (= vertices); edge k joins vertex k to vertex k+1 (mod n).
     pub fn edge_count(&self) -> usize {
         self.vertices.len()

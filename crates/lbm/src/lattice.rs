@@ -181,6 +181,9 @@ pub struct SolidShare {
     pub v: [f64; 2],
     /// Edge of the object nearest to the cell centre (force attribution).
     pub edge: u32,
+    /// Parameter along `edge` (0 at its first vertex, 1 at its second) of the nearest boundary
+    /// point, where `v` is taken ([`Lattice::update_object_velocities`] re-evaluates it there).
+    pub t: f64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -189,6 +192,9 @@ struct Link {
     v: [f64; 2],
     target: u32,
     edge: u32,
+    /// Edge and parameter of the target object where `v` is taken (the link's crossing point,
+    /// else the nearest point); unused for side walls.
+    at: (u32, f64),
 }
 
 const SIDE_TARGET: u32 = 0x8000_0000;
@@ -783,6 +789,50 @@ impl<T: Real> Lattice<T> {
         self.update_objects(vec![(k, obj)])
     }
 
+    /// Sets new vertex velocities of object `k` without moving it: the solid velocity of every
+    /// partially saturated cell and every bounce-back link the object owns is re-evaluated at
+    /// the boundary point it was taken at by the last geometry update (`SolidShare::t`, the
+    /// link's crossing point), without recomputing solid fractions, kinds or row plans. After
+    /// [`Self::update_object`] with a shape that differs from the current one only in its
+    /// velocities, the lattice is the same as after this call (same bits), at a fraction of
+    /// the cost; a caller that holds the shape while its true boundary moves by less than a
+    /// tolerance uses it between full updates.
+    ///
+    /// Errors ([`LbmError::Geometry`]): no object `k`, a velocity count other than the
+    /// object's vertex count, non-finite velocities, or an active sub-grid gap closure (its
+    /// drag takes the wall velocities at its own calibration; use [`Self::update_object`]).
+    pub fn update_object_velocities(
+        &mut self,
+        k: usize,
+        velocities: &[[f64; 2]],
+    ) -> Result<(), LbmError> {
+        let err = |reason| LbmError::Geometry { object: k, reason };
+        let Some(obj) = self.objects.get_mut(k) else {
+            return Err(err("no such object"));
+        };
+        if !self.drag_cells.is_empty() || !self.gaps.is_empty() {
+            return Err(err("velocity-only updates need the gap closure off"));
+        }
+        obj.set_velocities(velocities)
+            .map_err(|_| err("one finite velocity per vertex is required"))?;
+        let obj = &self.objects[k];
+        let ko = k as u32;
+        for sh in self.shares.values_mut() {
+            for s in sh.iter_mut().filter(|s| s.object == ko) {
+                s.v = obj.velocity_on_edge(s.edge as usize, s.t);
+            }
+        }
+        for row in &mut self.plan {
+            for s in row.psm.iter_mut().filter(|s| s.object == ko) {
+                s.v = obj.velocity_on_edge(s.edge as usize, s.t);
+            }
+            for l in row.links.iter_mut().filter(|l| l.target == ko) {
+                l.v = obj.velocity_on_edge(l.at.0 as usize, l.at.1);
+            }
+        }
+        Ok(())
+    }
+
     /// Moves several objects at once: like [`Self::update_object`] for each, but the cells
     /// near all moved edges are recomputed together and every touched row plan is rebuilt
     /// once. An object listed twice takes its last shape.
@@ -943,6 +993,7 @@ impl<T: Real> Lattice<T> {
                         },
                         v: self.objects[o as usize].velocity_on_edge(edge, t),
                         edge: edge as u32,
+                        t,
                     }
                 }));
                 newk.push((c, kind::PARTIAL, NONE, (start, flat.len())));
@@ -1330,6 +1381,7 @@ impl<T: Real> Lattice<T> {
                         v,
                         target: SIDE_TARGET | s as u32,
                         edge: 0,
+                        at: (0, 0.0),
                     });
                     gc.src[a] = BOUNCE;
                     continue;
@@ -1362,7 +1414,7 @@ impl<T: Real> Lattice<T> {
                 let sc = sy as usize * nx + sx as usize;
                 if self.kind[sc] == kind::SOLID {
                     let own = self.owner[sc];
-                    let (v, edge) = if (own as usize) < self.objects.len() {
+                    let (v, edge, at) = if (own as usize) < self.objects.len() {
                         let p = [sx as f64 + 0.5, sy as f64 + 0.5];
                         let (edge, t) = self.nearest_edge(own as usize, p, sx as usize, 2);
                         // wall velocity where the link (fluid centre → solid centre) crosses
@@ -1386,9 +1438,10 @@ impl<T: Real> Lattice<T> {
                         (
                             self.objects[own as usize].velocity_on_edge(ke, te),
                             edge as u32,
+                            (ke as u32, te),
                         )
                     } else {
-                        ([0.0; 2], 0)
+                        ([0.0; 2], 0, (0, 0.0))
                     };
                     row.links.push(Link {
                         dir: a as u8,
@@ -1399,6 +1452,7 @@ impl<T: Real> Lattice<T> {
                             NO_TARGET
                         },
                         edge,
+                        at,
                     });
                     gc.src[a] = BOUNCE;
                 } else {

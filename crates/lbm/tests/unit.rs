@@ -179,6 +179,86 @@ fn incremental_geometry_update_equals_full_rebuild() {
     }
 }
 
+/// A velocity-only update re-evaluates every wall velocity where the last geometry update took
+/// it: the lattice is then the same, bit for bit, as after a full update with a shape that
+/// differs only in its velocities (the cells, shares and row plans of the full update), and it
+/// keeps being the same over further steps.
+#[test]
+fn velocity_only_update_equals_full_update_with_the_same_shape() {
+    // a slot between two faces whose vertex velocities vary along them (wall velocity gradient)
+    let faces = |s: f64| {
+        let lower = vec![
+            [-1.0, 3.3],
+            [9.0, 3.7],
+            [17.0, 4.4],
+            [25.0, 4.1],
+            [25.0, -1.0],
+            [-1.0, -1.0],
+        ];
+        let upper = vec![
+            [-1.0, 12.2],
+            [-1.0, 17.0],
+            [25.0, 17.0],
+            [25.0, 11.6],
+            [16.0, 11.9],
+            [8.0, 12.4],
+        ];
+        let vel = |pts: &[[f64; 2]], sign: f64| -> Vec<[f64; 2]> {
+            pts.iter()
+                .map(|p| [1e-3 * s * p[1], sign * s * 1e-3 * (1.0 + 0.1 * p[0])])
+                .collect()
+        };
+        let (vl, vu) = (vel(&lower, -1.0), vel(&upper, 1.0));
+        [
+            SolidObject::new(lower, vl).unwrap(),
+            SolidObject::new(upper, vu).unwrap(),
+        ]
+    };
+    let mut lat: Lattice = Lattice::new(Config::new(24, 16, 0.8)).unwrap();
+    let [l0, u0] = faces(1.0);
+    lat.set_objects(vec![l0, u0]).unwrap();
+    lat.add_source(&[(12, 8)], 1e-3).unwrap();
+    for _ in 0..40 {
+        lat.step().unwrap();
+    }
+    let (mut full, mut fast, mut stale) = (lat.clone(), lat.clone(), lat);
+    let [l1, u1] = faces(-2.5);
+    fast.update_object_velocities(0, l1.velocities()).unwrap();
+    fast.update_object_velocities(1, u1.velocities()).unwrap();
+    full.update_objects(vec![(0, l1), (1, u1)]).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for _ in 0..40 {
+        full.step().unwrap();
+        fast.step().unwrap();
+        stale.step().unwrap();
+    }
+    for y in 0..16 {
+        for x in 0..24 {
+            assert_eq!(full.shares(x, y), fast.shares(x, y), "cell ({x}, {y})");
+        }
+    }
+    let (a, b) = (full.fields(), fast.fields());
+    assert_eq!(bits(&a.dp), bits(&b.dp));
+    assert_eq!(bits(&a.ux), bits(&b.ux));
+    assert_eq!(bits(&a.uy), bits(&b.uy));
+    assert_eq!(full.object_forces(), fast.object_forces());
+    // the new velocities did act: the flow differs from the one under the old velocities
+    assert_ne!(bits(&stale.fields().uy), bits(&b.uy));
+    // bad input is a typed error, not a panic
+    assert!(matches!(
+        fast.update_object_velocities(2, &[[0.0; 2]; 6]),
+        Err(LbmError::Geometry { object: 2, .. })
+    ));
+    assert!(matches!(
+        fast.update_object_velocities(0, &[[0.0; 2]; 5]),
+        Err(LbmError::Geometry { object: 0, .. })
+    ));
+    assert!(matches!(
+        fast.update_object_velocities(0, &[[f64::NAN, 0.0]; 6]),
+        Err(LbmError::Geometry { object: 0, .. })
+    ));
+}
+
 fn psm_scene<T: Real>() -> Lattice<T> {
     let mut cfg = Config::new(40, 20, 0.7);
     cfg.pressure_drop_x = 1e-4;
