@@ -149,4 +149,24 @@ fn bad_scene_values_name_their_key() {
         Err(SceneError::Toml { message }) => assert!(message.contains("gradding"), "{message}"),
         other => panic!("expected a TOML error, got {other:?}"),
     }
+    // the lattice's geometry tolerance lies in [0, 0.5] cells
+    let lattice = include_str!("../scenes/scene_a_lattice.toml");
+    for (tol, ok) in [("0.002", true), ("0.7", false), ("-0.1", false)] {
+        let t = lattice.replace(
+            "lattice_steps_per_fem_step = 2",
+            &format!("lattice_steps_per_fem_step = 2\ngeometry_tolerance = {tol}"),
+        );
+        let r = SceneSpec::from_toml_str(&t);
+        match (ok, &r) {
+            (true, Ok(s)) => assert_eq!(s.lattice.geometry_tolerance, tol.parse::<f64>().unwrap()),
+            (
+                false,
+                Err(SceneError::Parameter {
+                    key: "lattice.geometry_tolerance",
+                    ..
+                }),
+            ) => {}
+            _ => panic!("tolerance {tol}: {r:?}"),
+        }
+    }
 }

@@ -43,12 +43,14 @@ pub enum Dof {
     Y,
 }
 
-/// Net nodal forces `f_ext − f_int − f_coh`, node by node (the explicit step's right-hand side).
+/// Net nodal forces `f_ext − f_int − f_coh`, node by node (the explicit step's right-hand side;
+/// the three arrays are the same length, two entries per node).
 fn net_nodal_forces<'a>(
     f_ext: &'a [f64],
     f_int: &'a [f64],
     f_coh: &'a [f64],
 ) -> impl Iterator<Item = [f64; 2]> + 'a {
+    debug_assert!(f_int.len() == f_ext.len() && f_coh.len() == f_ext.len());
     f_ext
         .as_chunks::<2>()
         .0
