@@ -1063,9 +1063,13 @@ impl<T: Real> Lattice<T> {
                     }
                 }
             }
+            // both buffers: the step writes active cells only, so a stale copy in the other
+            // buffer would come back at the next swap (never read as fluid — neighbours
+            // bounce back from solid cells — but counted by `fluid_in_solid_cells`)
             for a in 0..9 {
                 let i = self.idx(x, y, a);
                 self.f[i] = T::default();
+                self.g[i] = T::default();
             }
         }
         // opened cells: neighbour pressure, solid velocity

@@ -259,6 +259,45 @@ fn velocity_only_update_equals_full_update_with_the_same_shape() {
     ));
 }
 
+/// Cells that close hand their fluid to active neighbours and keep none, in either population
+/// buffer: over a closing slot, stepped between geometry updates, fully solid cells hold
+/// nothing after every step, and the lattice's mass changes only by what no neighbour took.
+#[test]
+fn closing_cells_leave_no_fluid_in_solid_cells() {
+    let face = |y: f64| {
+        SolidObject::rigid(
+            vec![
+                [-1.0, 12.2 - y],
+                [-1.0, 17.0],
+                [25.0, 17.0],
+                [25.0, 11.6 - y],
+            ],
+            [0.0, -0.01],
+        )
+        .unwrap()
+    };
+    let floor = SolidObject::rectangle(-1.0, -1.0, 25.0, 3.3, [0.0; 2]).unwrap();
+    let mut lat: Lattice = Lattice::new(Config::new(24, 16, 0.8)).unwrap();
+    lat.set_objects(vec![floor, face(0.0)]).unwrap();
+    lat.add_source(&[(12, 7)], 1e-3).unwrap();
+    let (mut closed, mut lost) = (0, 0.0);
+    for k in 1..=60 {
+        let m0 = lat.total_mass();
+        let upd = lat.update_object(1, face(0.1 * k as f64)).unwrap();
+        closed += upd.cells_closed;
+        lost += upd.mass_lost;
+        // mass is conserved by the update except what no neighbour could take
+        assert!((lat.total_mass() + upd.mass_lost - upd.mass_created - m0).abs() < 1e-12);
+        lat.step().unwrap();
+        assert_eq!(lat.fluid_in_solid_cells(), 0.0, "after update {k}");
+    }
+    assert!(
+        closed >= 24,
+        "the face swept whole rows of cells: {closed} closed"
+    );
+    assert!(lost.abs() < 1e-12);
+}
+
 fn psm_scene<T: Real>() -> Lattice<T> {
     let mut cfg = Config::new(40, 20, 0.7);
     cfg.pressure_drop_x = 1e-4;
