@@ -493,7 +493,9 @@ impl SceneSpec {
                 bound: "must be >= 1",
             });
         }
-        if !(l.geometry_tolerance >= 0.0 && l.geometry_tolerance <= 0.5) {
+        if !(l.geometry_tolerance >= 0.0
+            && l.geometry_tolerance <= hydrofrac_coupling::lattice::MAX_GEOMETRY_TOLERANCE)
+        {
             return Err(SceneError::Parameter {
                 key: "lattice.geometry_tolerance",
                 value: l.geometry_tolerance,

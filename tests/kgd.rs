@@ -260,7 +260,7 @@ fn station_cells_run_past_breakdown_without_stabilisation() {
         .map(|h| h.balance.abs())
         .fold(0.0, f64::max);
     assert!(worst < 1e-12, "fluid balance {worst:e}");
-    assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
+    assert_finite_inlet(&scene.history);
 }
 
 /// After shut-in the fluid redistributes and the crack arrests (hydrofrac-analytic
@@ -688,7 +688,8 @@ fn stiffer_solid_at_the_same_k_runs_at_a_smaller_tau() {
 /// 3 % of the lubrication run (interpolated in time) at ≥ 8 of the outputs in [T/4, T]; the
 /// lattice's Mach and δp/p0 below its hard limits and the fluid in fully solid cells ≤ 1e-3 of
 /// the injected volume over the run; finite outputs. Measured: p(0) −1.6 … −8.7 %, w(0)
-/// −2.1 … −2.7 % of the lubrication run, fluid in solid cells 9.5e-4. Not asserted because it
+/// −2.1 … −2.7 % of the lubrication run, fluid in solid cells 0 (9.5e-4 before session 6, which
+/// found those to be stale buffer copies of closed cells, not fluid). Not asserted because it
 /// does not hold yet: ℓ (+8.9 … +14.6 % against the universal solution, +4.8 … +5.9 % against
 /// the lubrication run; the under-resolved tip) and the 0.5 % volume balance (4.4 %).
 #[test]
@@ -765,7 +766,7 @@ fn lattice_shut_in_pressurises_breaks_down_propagates_and_arrests() {
     assert!(c.pressure_spread < 0.05, "spread {}", c.pressure_spread);
     let l = summary.lattice.expect("a lattice scene");
     assert_within_lattice_limits(&l);
-    assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
+    assert_finite_inlet(&scene.history);
 }
 
 /// Scene B with the lattice fluid (`scenes/scene_b_lattice.toml`, 9–12 min with its lubrication
@@ -812,5 +813,5 @@ fn scene_b_lattice_follows_the_universal_solution_and_the_lubrication_run() {
     );
     let l = summary.lattice.expect("a lattice scene");
     assert_within_lattice_limits(&l);
-    assert!(scene.history.iter().all(|h| h.inlet_pressure.is_finite()));
+    assert_finite_inlet(&scene.history);
 }

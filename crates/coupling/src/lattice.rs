@@ -134,6 +134,9 @@ pub enum LatticeError {
     Lbm(#[from] LbmError),
 }
 
+/// Largest [`LatticeConfig::geometry_tolerance`] (lattice cells): half a cell.
+pub const MAX_GEOMETRY_TOLERANCE: f64 = 0.5;
+
 /// Axis-aligned region of interest covered by the lattice (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Region {
@@ -211,7 +214,7 @@ pub struct LatticeConfig {
     /// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`): a crack band smaller than that is stepped
     /// by one task. Results do not depend on it.
     pub min_cells_per_task: usize,
-    /// Geometry tolerance (lattice cells, in [0, ½]; default 0). While no face vertex has
+    /// Geometry tolerance (lattice cells, in [0, [`MAX_GEOMETRY_TOLERANCE`]]; default 0). While no face vertex has
     /// moved more than this since the last full geometry update (and the crack has the same
     /// stations), a geometry update only sets the new wall velocities
     /// (`hydrofrac_lbm::Lattice::update_object_velocities`): solid fractions, cell kinds and row
@@ -392,7 +395,7 @@ impl LatticeConfig {
                 reason: "must be >= 1",
             });
         }
-        if !(self.geometry_tolerance >= 0.0 && self.geometry_tolerance <= 0.5) {
+        if !(self.geometry_tolerance >= 0.0 && self.geometry_tolerance <= MAX_GEOMETRY_TOLERANCE) {
             return Err(LatticeError::Config {
                 field: "geometry_tolerance",
                 value: self.geometry_tolerance,
@@ -765,6 +768,18 @@ impl LatticeFluid {
         self.updates
     }
 
+    /// Counts a full geometry update to the face polygons `up`, `lo` and, with a tolerance,
+    /// keeps their vertices and face edges for [`Self::within_tolerance`].
+    fn record_full_update(&mut self, up: &SolidObject, lo: &SolidObject) {
+        if self.cfg.geometry_tolerance > 0.0 {
+            self.last_full = Some((
+                [up.vertices().to_vec(), lo.vertices().to_vec()],
+                self.offsets,
+            ));
+        }
+        self.updates.0 += 1;
+    }
+
     /// Whether the face polygons `up`, `lo` (lattice units) have the vertex counts and face
     /// edges of the last full update and no vertex moved more than the tolerance since (max
     /// norm).
@@ -1100,13 +1115,7 @@ impl FluidModel for LatticeFluid {
             let dp0 = self
                 .units
                 .pressure_to_lattice(self.cfg.initial_pressure - self.cfg.reference_pressure);
-            if self.cfg.geometry_tolerance > 0.0 {
-                self.last_full = Some((
-                    [up.vertices().to_vec(), lo.vertices().to_vec()],
-                    self.offsets,
-                ));
-            }
-            self.updates.0 += 1;
+            self.record_full_update(&up, &lo);
             let lat = self.lat_mut();
             lat.set_objects(vec![up, lo])?;
             lat.set_equilibrium(|_, _| (dp0, [0.0, 0.0]));
@@ -1124,13 +1133,7 @@ impl FluidModel for LatticeFluid {
             self.updates.1 += 1;
             self.faces = Some(c);
         } else {
-            if self.cfg.geometry_tolerance > 0.0 {
-                self.last_full = Some((
-                    [up.vertices().to_vec(), lo.vertices().to_vec()],
-                    self.offsets,
-                ));
-            }
-            self.updates.0 += 1;
+            self.record_full_update(&up, &lo);
             let upd = self.lat_mut().update_objects(vec![(0, up), (1, lo)])?;
             self.created += upd.mass_created;
             self.lost += upd.mass_lost;

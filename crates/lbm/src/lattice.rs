@@ -817,15 +817,17 @@ impl<T: Real> Lattice<T> {
             .map_err(|_| err("one finite velocity per vertex is required"))?;
         let obj = &self.objects[k];
         let ko = k as u32;
-        for sh in self.shares.values_mut() {
+        // the cell shares and their copies in the row plans alike
+        let refresh = |sh: &mut [SolidShare]| {
             for s in sh.iter_mut().filter(|s| s.object == ko) {
                 s.v = obj.velocity_on_edge(s.edge as usize, s.t);
             }
+        };
+        for sh in self.shares.values_mut() {
+            refresh(sh);
         }
         for row in &mut self.plan {
-            for s in row.psm.iter_mut().filter(|s| s.object == ko) {
-                s.v = obj.velocity_on_edge(s.edge as usize, s.t);
-            }
+            refresh(&mut row.psm);
             for l in row.links.iter_mut().filter(|l| l.target == ko) {
                 l.v = obj.velocity_on_edge(l.at.0 as usize, l.at.1);
             }
