@@ -189,6 +189,12 @@ pub struct Sample {
     /// Lattice fluid: fluid held by fully solid cells (m²; 0 when the rock holds none; NaN
     /// otherwise).
     pub in_solid_cells: f64,
+    /// Lattice fluid: fluid created in cells that opened, initialised at their neighbours'
+    /// pressure (m²; NaN otherwise).
+    pub created: f64,
+    /// Lattice fluid: fluid of cells that closed with no active neighbour to take it (m²; NaN
+    /// otherwise).
+    pub lost: f64,
 }
 
 /// Opening and pressure along the crack at one time.
@@ -915,6 +921,8 @@ impl KgdScene {
             &mut smp.lattice_storage,
             &mut smp.cavitated,
             &mut smp.in_solid_cells,
+            &mut smp.created,
+            &mut smp.lost,
         ] {
             *v = f64::NAN;
         }
@@ -971,6 +979,8 @@ impl KgdScene {
         smp.lattice_storage = bal.storage;
         smp.cavitated = bal.cavitated;
         smp.in_solid_cells = bal.in_solid_cells;
+        smp.created = bal.created;
+        smp.lost = bal.lost;
         let inlet = p[ws];
         (p, inlet, front)
     }
@@ -1312,6 +1322,8 @@ impl KgdScene {
             "lattice_storage_m2",
             "cavitated_m2",
             "in_solid_cells_m2",
+            "created_m2",
+            "lost_m2",
         ]);
         // reference columns: the universal solution while injecting, the arrest state
         // (ℓ_a, w(0), p; uniform pressure, Sneddon opening) after shut-in — the state the
@@ -1357,6 +1369,8 @@ impl KgdScene {
                 s.lattice_storage,
                 s.cavitated,
                 s.in_solid_cells,
+                s.created,
+                s.lost,
             ])?;
         }
         h.write(&dir.join("history.csv"))?;
@@ -1713,6 +1727,8 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     cfg.well_radius = 1.5 * dx;
     cfg.monitor_every = 10;
     cfg.geometry_tolerance = l.geometry_tolerance;
+    cfg.condensation = l.condensation;
+    cfg.conserve_opened_mass = l.conserve_opened_mass;
     cfg.gap_closure = l.gap_closure.then(|| hydrofrac_lbm::GapClosure {
         gap_trt_magic: l.gap_closure_trt.then_some(hydrofrac_lbm::GAP_TRT_MAGIC),
         ..hydrofrac_lbm::GapClosure::default()

@@ -236,6 +236,13 @@ pub struct LatticeSpec {
     /// grew); in between the wall velocities alone are updated
     /// (`hydrofrac_coupling::lattice::LatticeConfig::geometry_tolerance`).
     pub geometry_tolerance: f64,
+    /// With `numerics.fluid_lag`: whether the lattice's cavitation fill condenses once the
+    /// liquid comes back (`hydrofrac_coupling::lattice::LatticeConfig::condensation`). Default
+    /// `false`.
+    pub condensation: bool,
+    /// Whether lattice cells that open take their fluid from their neighbours
+    /// (`hydrofrac_coupling::lattice::LatticeConfig::conserve_opened_mass`). Default `false`.
+    pub conserve_opened_mass: bool,
 }
 
 impl Default for LatticeSpec {
@@ -249,6 +256,8 @@ impl Default for LatticeSpec {
             max_steps: 1e6,
             lattice_steps_per_fem_step: 1,
             geometry_tolerance: 0.0,
+            condensation: false,
+            conserve_opened_mass: false,
         }
     }
 }

@@ -815,3 +815,64 @@ fn scene_b_lattice_follows_the_universal_solution_and_the_lubrication_run() {
     assert_within_lattice_limits(&l);
     assert_finite_inlet(&scene.history);
 }
+
+/// The FEM adapter's loads (`hydrofrac_coupling::fem::FemSolid`, rekicked as in scene A):
+/// segment tractions that follow face-node forces replace them — the external force equals
+/// that of the tractions applied alone — and a rekicked load change kicks the face nodes with
+/// the half step last *taken*, Δv = (h/2) ΔF / (m (1 + c h/2)), not with the solid's stable step
+/// (the lattice scenes step the solid at 2 Δt_lattice, 4.4 × below it).
+#[test]
+fn segment_tractions_replace_face_node_forces_and_rekicks_use_the_step_taken() {
+    use hydrofrac_coupling::{FaceLoads, SolidModel};
+    let s = scene_a();
+    let mut mixed = KgdScene::new(&s).unwrap().into_solid();
+    let mut alone = KgdScene::new(&s).unwrap().into_solid();
+    let b = mixed.boundary();
+    let m = b.cracks[0].upper.len();
+    let mut nodal = FaceLoads::zeros_like(&b);
+    nodal.cracks[0].upper_nodal = vec![[0.0, 50.0]; m];
+    nodal.cracks[0].lower_nodal = vec![[0.0, -50.0]; m];
+    let mut seg = FaceLoads::zeros_like(&b);
+    let nseg = seg.cracks[0].upper.len();
+    for k in 0..nseg {
+        let nu = b.cracks[0].upper.segment_left_normal(k);
+        let nl = b.cracks[0].lower.segment_left_normal(k);
+        seg.cracks[0].upper[k] = [2e3 * nu[0], 2e3 * nu[1]];
+        seg.cracks[0].lower[k] = [-2e3 * nl[0], -2e3 * nl[1]];
+    }
+    mixed.apply_loads(&nodal).unwrap();
+    mixed.apply_loads(&seg).unwrap();
+    alone.apply_loads(&seg).unwrap();
+    let (fm, fa) = (
+        mixed.model().external_force(),
+        alone.model().external_force(),
+    );
+    assert!(fa.iter().any(|&f| f != 0.0));
+    let worst = fm
+        .iter()
+        .zip(fa)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst == 0.0, "face-node forces left: {worst:e} N");
+    // a step well below the stable one, then a load change
+    let h = 0.05 * alone.stable_time_step();
+    alone.advance(h).unwrap();
+    let v0 = alone.model().velocity().to_vec();
+    let f0 = alone.model().external_force().to_vec();
+    let cl = &mut seg.cracks[0];
+    for t in cl.upper.iter_mut().chain(cl.lower.iter_mut()) {
+        *t = [2.0 * t[0], 2.0 * t[1]];
+    }
+    alone.apply_loads(&seg).unwrap();
+    let model = alone.model();
+    let (v1, f1) = (model.velocity(), model.external_force());
+    let c = model.mass_damping();
+    let i = (0..f1.len())
+        .max_by(|&a, &b| (f1[a] - f0[a]).abs().total_cmp(&(f1[b] - f0[b]).abs()))
+        .unwrap();
+    let kick = (v1[i] - v0[i]) * model.mass()[i / 2] * (1.0 + 0.5 * c * h) / (f1[i] - f0[i]);
+    assert!(
+        (kick / (0.5 * h) - 1.0).abs() < 1e-9,
+        "half-kick {kick:e} s for a step of {h:e} s"
+    );
+}

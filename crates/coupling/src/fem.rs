@@ -99,6 +99,11 @@ pub struct FemSolid<L: CohesiveLaw> {
     rekick: bool,
     /// Whether the predicted gaps are limited (see [`FemSolid::with_prediction_limiter`]).
     limiter: bool,
+    /// The size of the last step taken (s): the closing half-kick a rekick redoes.
+    last_step: Option<f64>,
+    /// Whether the loads now on the model are concentrated face-node forces
+    /// (`CrackLoads::upper_nodal`), which segment tractions must replace.
+    nodal_loaded: bool,
 }
 
 /// The elements within `depth` element rings of the crack-face nodes, for the free-motion
@@ -146,6 +151,8 @@ impl<L: CohesiveLaw> FemSolid<L> {
             fe_before: vec![],
             rekick: false,
             limiter: true,
+            last_step: None,
+            nodal_loaded: false,
         };
         s.refresh_cache();
         Ok(s)
@@ -216,6 +223,7 @@ impl<L: CohesiveLaw> FemSolid<L> {
                 reason: "nodal loads with non-zero segment tractions are not supported",
             });
         }
+        self.nodal_loaded = true;
         let th = self.model.material().thickness();
         let list: Vec<(NodeId, [f64; 2])> = up
             .iter()
@@ -243,7 +251,9 @@ impl<L: CohesiveLaw> FemSolid<L> {
         }
         set(&mut self.model)?;
         if self.rekick {
-            self.model.rekick_load_change(&self.fe_before, self.dt)?;
+            // the half-kick of the step last taken (before the first: of the stable step)
+            let h = self.last_step.unwrap_or(self.dt);
+            self.model.rekick_load_change(&self.fe_before, h)?;
         }
         Ok(())
     }
@@ -759,11 +769,19 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
                 *p = l;
             }
         }
-        self.set_loads(|m| m.set_facet_pressures(&list))
+        // segment tractions after face-node forces (a fluid handover): the node forces go
+        let clear_nodal = std::mem::take(&mut self.nodal_loaded);
+        self.set_loads(|m| {
+            if clear_nodal {
+                m.set_nodal_forces(&[])?;
+            }
+            m.set_facet_pressures(&list)
+        })
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), Self::Error> {
         self.model.step_with(dt)?;
+        self.last_step = Some(dt);
         let nc = self.model.mesh().num_cohesives();
         if nc != self.last_estimate.1
             && self.model.steps() >= self.last_estimate.0 + self.refresh_steps

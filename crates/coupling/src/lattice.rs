@@ -209,6 +209,17 @@ pub struct LatticeConfig {
     /// [`VolumeBalance::cavitated`] — the vapour-filled lag of the lubrication fluid's
     /// `FrontModel::Lag`. `None` (default): no floor.
     pub cavitation_pressure: Option<f64>,
+    /// With a cavitation floor: whether the vapour condenses
+    /// (`hydrofrac_lbm::Lattice::apply_cavitation_reversible`): a cell that was filled at the
+    /// floor gives that fill back once its pressure rises above it (the liquid front has
+    /// reached it), so the lag's vapour never becomes liquid that inflates the crack;
+    /// [`VolumeBalance::cavitated`] is then the vapour now held. `false` (default): the fill
+    /// stays (`apply_cavitation`).
+    pub condensation: bool,
+    /// Whether cells that open take their fluid from their active neighbours
+    /// (`hydrofrac_lbm::Config::conserve_opened_mass`; [`VolumeBalance::created`] then 0).
+    /// `false` (default): they are created at the neighbours' pressure.
+    pub conserve_opened_mass: bool,
     /// Fewest cells one parallel task of a lattice step takes
     /// (`hydrofrac_lbm::Lattice::set_min_cells_per_task`; default
     /// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`): a crack band smaller than that is stepped
@@ -245,6 +256,8 @@ impl LatticeConfig {
             monitor_every: 1,
             gap_closure: None,
             cavitation_pressure: None,
+            condensation: false,
+            conserve_opened_mass: false,
             min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
             geometry_tolerance: 0.0,
         }
@@ -655,6 +668,7 @@ impl LatticeFluid {
         let mut lc = Config::new(cost.nx, cost.ny, cfg.tau);
         lc.collision = cfg.collision;
         lc.gap_closure = cfg.gap_closure;
+        lc.conserve_opened_mass = cfg.conserve_opened_mass;
         // the crack never reaches the grid sides (fully solid there); walls at rest
         for s in 0..4 {
             lc.sides[s] = hydrofrac_lbm::Bc::Wall {
@@ -1199,8 +1213,13 @@ impl FluidModel for LatticeFluid {
         for _ in 0..n {
             self.lat_mut().step()?;
             if let Some(dp_min) = floor {
-                let added = self.lat_mut().apply_cavitation(dp_min)?;
-                self.cavitated += added;
+                if self.cfg.condensation {
+                    let (added, removed) = self.lat_mut().apply_cavitation_reversible(dp_min)?;
+                    self.cavitated += added - removed;
+                } else {
+                    let added = self.lat_mut().apply_cavitation(dp_min)?;
+                    self.cavitated += added;
+                }
             }
             self.since_check += 1;
             if self.since_check >= self.cfg.monitor_every {

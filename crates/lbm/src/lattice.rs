@@ -133,6 +133,11 @@ pub struct Config {
     pub pressure_drop_x: f64,
     /// Sub-grid closure for under-resolved gaps ([`GapClosure`]); `None` (default): off.
     pub gap_closure: Option<GapClosure>,
+    /// Whether a cell that opens (solid → active) takes its fluid from its active neighbours,
+    /// as a closing cell hands its fluid to them, so that a geometry update conserves Σδp
+    /// exactly ([`GeometryUpdate::mass_created`] then 0). `false` (default): the new cell is
+    /// created at its neighbours' mean δp and that fluid is booked as created.
+    pub conserve_opened_mass: bool,
 }
 
 impl Config {
@@ -149,6 +154,7 @@ impl Config {
             body_force: [0.0, 0.0],
             pressure_drop_x: 0.0,
             gap_closure: None,
+            conserve_opened_mass: false,
         }
     }
     /// Sets one side's boundary condition.
@@ -347,6 +353,9 @@ pub struct Lattice<T: Real = f64> {
     side_forces: [[f64; 2]; 4],
     drag_cells: BTreeMap<u32, DragCell>,
     gaps: Vec<ClosedGap>,
+    /// per cell, the vapour (cavitation fill not yet condensed, Σδp units) of
+    /// [`Lattice::apply_cavitation_reversible`]; empty until first used
+    vapour: Vec<f64>,
 }
 
 fn normal(side: usize) -> [i32; 2] {
@@ -477,6 +486,7 @@ impl<T: Real> Lattice<T> {
             objects: Vec::new(),
             col_edges: Vec::new(),
             sources: BTreeMap::new(),
+            vapour: Vec::new(),
             plan: vec![RowPlan::default(); cfg.ny],
             gen_index: vec![NONE; n],
             mark: Vec::new(),
@@ -618,6 +628,26 @@ impl<T: Real> Lattice<T> {
     ///
     /// Errors: `dp_min` not finite.
     pub fn apply_cavitation(&mut self, dp_min: f64) -> Result<f64, LbmError> {
+        Ok(self.cavitation_pass(dp_min, false)?.0)
+    }
+
+    /// Cavitation with condensation: the floor of [`Lattice::apply_cavitation`] (fluid at rest
+    /// added to every active cell below `dp_min`), with what each cell received booked as its
+    /// *vapour*; and a cell that holds vapour while its δp stands above `dp_min` (the liquid
+    /// has come back) gives it up, p_α −= w_α r with r = min(vapour, δp − dp_min), so that the
+    /// vapour of the lag never turns into liquid. Returns (fluid added, fluid removed) of this
+    /// call, both ≥ 0 in the units of [`Lattice::total_mass`]; [`Lattice::vapour`] is their
+    /// running difference. The vapour of a cell that became fully solid is dropped (it is
+    /// returned as removed).
+    ///
+    /// Errors: `dp_min` not finite.
+    pub fn apply_cavitation_reversible(&mut self, dp_min: f64) -> Result<(f64, f64), LbmError> {
+        self.cavitation_pass(dp_min, true)
+    }
+
+    /// One pass of the cavitation floor (with condensation and its vapour books when
+    /// `condense`): (fluid added, fluid removed).
+    fn cavitation_pass(&mut self, dp_min: f64, condense: bool) -> Result<(f64, f64), LbmError> {
         if !dp_min.is_finite() {
             return Err(LbmError::InvalidParameter {
                 name: "dp_min",
@@ -626,24 +656,48 @@ impl<T: Real> Lattice<T> {
             });
         }
         let nx = self.cfg.nx;
-        let mut added = 0.0;
+        let n = nx * self.cfg.ny;
+        if condense && self.vapour.len() != n {
+            self.vapour = vec![0.0; n];
+        }
+        let (mut added, mut removed) = (0.0, 0.0);
         for y in 0..self.cfg.ny {
             for x in 0..nx {
-                if self.kind[y * nx + x] == kind::SOLID {
+                let c = y * nx + x;
+                if self.kind[c] == kind::SOLID {
+                    if condense {
+                        removed += self.vapour[c];
+                        self.vapour[c] = 0.0;
+                    }
                     continue;
                 }
                 let dp: f64 = (0..9).map(|a| self.f[self.idx(x, y, a)].to_f64()).sum();
-                if dp < dp_min {
-                    let d = dp_min - dp;
-                    for a in 0..9 {
-                        let i = self.idx(x, y, a);
-                        self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * d);
-                    }
-                    added += d;
+                let d = if dp < dp_min {
+                    added += dp_min - dp;
+                    dp_min - dp
+                } else if condense && self.vapour[c] > 0.0 && dp > dp_min {
+                    let r = self.vapour[c].min(dp - dp_min);
+                    removed += r;
+                    -r
+                } else {
+                    continue;
+                };
+                if condense {
+                    self.vapour[c] += d;
+                }
+                for a in 0..9 {
+                    let i = self.idx(x, y, a);
+                    self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * d);
                 }
             }
         }
-        Ok(added)
+        Ok((added, removed))
+    }
+
+    /// The vapour now held ([`Lattice::apply_cavitation_reversible`]; Σδp units, 0 when never
+    /// used).
+    pub fn vapour(&self) -> f64 {
+        self.vapour.iter().sum()
     }
 
     /// Removes all sources.
@@ -1100,7 +1154,25 @@ impl<T: Real> Lattice<T> {
                 let i = self.idx(x, y, a);
                 self.f[i] = T::from_f64(feq(a, dp, v[0], v[1]));
             }
-            upd.mass_created += dp;
+            let givers: Vec<usize> = act
+                .iter()
+                .copied()
+                .filter(|&n| self.kind[n] != kind::SOLID)
+                .collect();
+            if self.cfg.conserve_opened_mass && !givers.is_empty() {
+                // the (still active) neighbours give the new cell's fluid, at rest
+                // (Σ w_α e_α = 0)
+                let share = dp / givers.len() as f64;
+                for &n in &givers {
+                    let (xn, yn) = (n % nx, n / nx);
+                    for a in 0..9 {
+                        let i = self.idx(xn, yn, a);
+                        self.f[i] = T::from_f64(self.f[i].to_f64() - W[a] * share);
+                    }
+                }
+            } else {
+                upd.mass_created += dp;
+            }
         }
         upd.cells_closed = closed.len();
         upd.cells_opened = opened.len();

@@ -471,3 +471,98 @@ fn cavitation_floor_adds_the_deficit_at_rest_and_nothing_else() {
         Err(LbmError::InvalidParameter { name: "dp_min", .. })
     ));
 }
+
+/// With condensation the floor books what it added as each cell's vapour and takes it back
+/// once the cell's pressure stands above the floor again — never more than the cell received,
+/// never from a cell that never cavitated — so the total mass changes by exactly (added −
+/// removed) and the vapour held is their difference; a non-finite floor is a typed error.
+#[test]
+fn condensation_takes_back_the_cavitation_fill_once_the_liquid_returns() {
+    let mut cfg = Config::new(6, 4, 0.8);
+    for side in [Side::West, Side::East, Side::South, Side::North] {
+        cfg = cfg.with_side(side, Bc::Periodic);
+    }
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    let floor = -0.01;
+    // columns 0–1 below the floor (deficits 0.01, 0.005), the rest above it
+    let dp = |x: usize| -0.02 + 0.005 * x as f64;
+    lat.set_equilibrium(|x, _| (dp(x), [0.0, 0.0]));
+    let m0 = lat.total_mass();
+    let (added, removed) = lat.apply_cavitation_reversible(floor).unwrap();
+    let deficit = 4.0 * (0.01 + 0.005);
+    assert!(
+        (added - deficit).abs() < 1e-15 && removed == 0.0,
+        "{added} {removed}"
+    );
+    assert!((lat.vapour() - deficit).abs() < 1e-15);
+    assert!((lat.total_mass() - m0 - deficit).abs() < 1e-14);
+    // the liquid returns: every cell at +0.004 above the floor → the two vapour columns give
+    // back min(vapour, 0.004) each, the others (no vapour) keep their fluid
+    lat.set_equilibrium(|_, _| (floor + 0.004, [0.0, 0.0]));
+    let m1 = lat.total_mass();
+    let (added, removed) = lat.apply_cavitation_reversible(floor).unwrap();
+    let back = 4.0 * (0.004 + 0.004);
+    assert!(
+        added == 0.0 && (removed - back).abs() < 1e-15,
+        "{added} {removed}"
+    );
+    assert!((lat.total_mass() - (m1 - back)).abs() < 1e-14);
+    assert!((lat.vapour() - (deficit - back)).abs() < 1e-15);
+    // the vapour cells now stand at the floor: a second call moves nothing
+    let (a2, r2) = lat.apply_cavitation_reversible(floor).unwrap();
+    assert!(a2 < 1e-15 && r2 < 1e-15, "{a2} {r2}");
+    // well above the floor: column 0 (vapour 0.006 left) and column 1 (0.001) empty out
+    lat.set_equilibrium(|_, _| (0.05, [0.0, 0.0]));
+    let (_, removed) = lat.apply_cavitation_reversible(floor).unwrap();
+    assert!((removed - 4.0 * (0.006 + 0.001)).abs() < 1e-15, "{removed}");
+    assert!(lat.vapour().abs() < 1e-15);
+    assert!(matches!(
+        lat.apply_cavitation_reversible(f64::INFINITY),
+        Err(LbmError::InvalidParameter { name: "dp_min", .. })
+    ));
+}
+
+/// With `conserve_opened_mass` a cell that opens takes its fluid from its active neighbours:
+/// over an opening slot (the upper face lifting through whole rows of cells, fluid injected
+/// and pressurised), every geometry update conserves Σδp exactly and books nothing as
+/// created; without it the same updates create fluid at the neighbours' pressure (booked, and
+/// nonzero here since the fluid is pressurised).
+#[test]
+fn opening_cells_take_their_fluid_from_their_neighbours() {
+    let face = |y: f64| {
+        SolidObject::rigid(
+            vec![[-1.0, 8.2 + y], [-1.0, 17.0], [25.0, 17.0], [25.0, 8.6 + y]],
+            [0.0, 0.01],
+        )
+        .unwrap()
+    };
+    for conserve in [true, false] {
+        let floor = SolidObject::rectangle(-1.0, -1.0, 25.0, 3.3, [0.0; 2]).unwrap();
+        let mut cfg = Config::new(24, 16, 0.8);
+        cfg.conserve_opened_mass = conserve;
+        let mut lat: Lattice = Lattice::new(cfg).unwrap();
+        lat.set_objects(vec![floor, face(0.0)]).unwrap();
+        lat.add_source(&[(12, 5)], 2e-3).unwrap();
+        let (mut opened, mut created) = (0, 0.0);
+        for k in 1..=50 {
+            lat.step().unwrap();
+            let m0 = lat.total_mass();
+            let upd = lat.update_object(1, face(0.1 * k as f64)).unwrap();
+            opened += upd.cells_opened;
+            created += upd.mass_created.abs();
+            assert!((lat.total_mass() + upd.mass_lost - upd.mass_created - m0).abs() < 1e-12);
+            if conserve {
+                assert_eq!(upd.mass_created, 0.0, "update {k}");
+            }
+        }
+        assert!(opened >= 96, "the face opened four rows of cells: {opened}");
+        if conserve {
+            assert_eq!(created, 0.0);
+        } else {
+            assert!(
+                created > 1e-3,
+                "pressurised cells opened: created {created:e}"
+            );
+        }
+    }
+}
