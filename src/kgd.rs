@@ -1712,6 +1712,11 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
         at_end.opening / 10.0
     };
     let region = Region::around_crack([0.0, 0.0], spec.mesh.fine_half_length / 1.2, w_max);
+    let region = if l.crack_on_cell_centres {
+        region.centred_on_cell([0.0, 0.0], dx)
+    } else {
+        region
+    };
     let mut cfg = LatticeConfig::new(region, dx, spec.fluid.viscosity, spec.fluid.density, l.tau);
     cfg.collision = match l.collision {
         LatticeCollision::Bgk => hydrofrac_lbm::Collision::Bgk,

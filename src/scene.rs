@@ -243,6 +243,11 @@ pub struct LatticeSpec {
     /// Whether lattice cells that open take their fluid from their neighbours
     /// (`hydrofrac_coupling::lattice::LatticeConfig::conserve_opened_mass`). Default `false`.
     pub conserve_opened_mass: bool,
+    /// Whether the lattice is placed so that the crack line (y = 0) and the well (x = 0) lie
+    /// at cell centres (`hydrofrac_coupling::lattice::Region::centred_on_cell`): a thin crack
+    /// is then one row of cells holding both faces. Default `false`: the band's lower-left
+    /// corner at (−ℓ-band/2, −3w/2), wherever that puts the crack.
+    pub crack_on_cell_centres: bool,
 }
 
 impl Default for LatticeSpec {
@@ -258,6 +263,7 @@ impl Default for LatticeSpec {
             geometry_tolerance: 0.0,
             condensation: false,
             conserve_opened_mass: false,
+            crack_on_cell_centres: false,
         }
     }
 }

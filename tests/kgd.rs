@@ -684,20 +684,21 @@ fn stiffer_solid_at_the_same_k_runs_at_a_smaller_tau() {
 
 /// Scene A with the lattice fluid to T = 4 s against the universal solution and the lubrication
 /// run on the same mesh (`scenes/scene_a.toml`), on the points of issue 9 that hold
-/// (docs/validation/lattice.md §6): p(0) within 10 % of the universal solution and w(0) within
-/// 3 % of the lubrication run (interpolated in time) at ≥ 8 of the outputs in [T/4, T]; the
-/// lattice's Mach and δp/p0 below its hard limits and the fluid in fully solid cells ≤ 1e-3 of
-/// the injected volume over the run; finite outputs. Measured: p(0) −1.6 … −8.7 %, w(0)
-/// −2.1 … −2.7 % of the lubrication run, fluid in solid cells 0 (9.5e-4 before session 6, which
-/// found those to be stale buffer copies of closed cells, not fluid). Not asserted because it
-/// does not hold yet: ℓ (+8.9 … +14.6 % against the universal solution, +4.8 … +5.9 % against
-/// the lubrication run; the under-resolved tip) and the 0.5 % volume balance (4.4 %).
+/// (docs/validation/lattice.md §6): ℓ and w(0) within 3 % of the lubrication run (interpolated
+/// in time) and p(0) within 10 %, w(0) within 5 % of the universal solution at ≥ 8 of the
+/// outputs in [T/4, T]; the volume balance within 0.5 % of the injected volume over [T/4, T];
+/// the lattice's Mach and δp/p0 below its hard limits and no fluid in fully solid cells;
+/// finite outputs. Measured (session 7, the scene's tip bookkeeping and cell-centred crack):
+/// ℓ +0.7 … +2.1 %, w(0) −0.4 … −0.7 % of the lubrication run at all 12 outputs; p(0) −0.5 …
+/// −4.8 %, w(0) −1.7 … −2.5 % of the universal solution; balance ≤ 0.42 % over [T/4, T] (2.4 % at
+/// breakdown). Not asserted because it does not hold: ℓ within 5 % of the universal solution
+/// (+4.8 … +8.5 %; the lubrication run on this mesh is +3.5 … +7.7 %, so the mesh's own excess).
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
-    ignore = "slow: 4–7 min (feature slow-tests)"
+    ignore = "slow: 7–9 min (feature slow-tests)"
 )]
-fn scene_a_lattice_pressure_and_opening_follow_the_references() {
+fn scene_a_lattice_follows_the_lubrication_run_and_balances_its_volume() {
     let lub = {
         let mut scene = KgdScene::new(&scene_a()).unwrap();
         scene.run(|_| {}).unwrap();
@@ -706,12 +707,13 @@ fn scene_a_lattice_pressure_and_opening_follow_the_references() {
     let spec = scene_a_lattice();
     let mut scene = KgdScene::new(&spec).unwrap();
     let summary = scene.run(|_| {}).unwrap();
-    let w_lub = |t: f64| interpolated(&lub, t, |s| s.inlet_aperture);
-    let within = summary
-        .comparisons
-        .iter()
-        .filter(|c| c.error[2].abs() < 0.10 && (c.sim[1] / w_lub(c.t) - 1.0).abs() < 0.03)
-        .count();
+    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
+    let ok = |c: &hydrofrac::kgd::Comparison| {
+        let l = c.sim[0] / at(c.t, |s| s.half_length) - 1.0;
+        let w = c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0;
+        c.error[1].abs() < 0.05 && c.error[2].abs() < 0.10 && l.abs() < 0.03 && w.abs() < 0.03
+    };
+    let within = summary.comparisons.iter().filter(|c| ok(c)).count();
     assert!(
         within >= 8,
         "{within} of {} outputs: {:?}",
@@ -719,12 +721,20 @@ fn scene_a_lattice_pressure_and_opening_follow_the_references() {
         summary
             .comparisons
             .iter()
-            .map(|c| (c.t, c.error[2], c.sim[1] / w_lub(c.t) - 1.0))
+            .map(|c| (c.t, c.error, c.sim[0] / at(c.t, |s| s.half_length) - 1.0))
             .collect::<Vec<_>>()
     );
+    let t_end = spec.run.end_time;
+    let balance = scene
+        .history
+        .iter()
+        .filter(|s| s.t >= 0.25 * t_end)
+        .map(|s| s.balance.abs())
+        .fold(0.0, f64::max);
+    assert!(balance <= 0.005, "volume balance {balance:e} over [T/4, T]");
     let l = summary.lattice.expect("a lattice scene");
     assert_within_lattice_limits(&l);
-    assert!(l.max_in_solid_cells <= 1e-3, "{l:?}");
+    assert!(l.max_in_solid_cells == 0.0, "{l:?}");
     assert_finite_inlet(&scene.history);
 }
 
@@ -773,8 +783,10 @@ fn lattice_shut_in_pressurises_breaks_down_propagates_and_arrests() {
 /// twin) against issue 9's criterion: ℓ and w(0) within 5 % and p(0) within 10 % of the universal
 /// solution at ≥ 8 of the outputs in [T/4, T], and ℓ and w(0) within 3 % of the lubrication run
 /// on the same mesh (`scenes/scene_b.toml`, interpolated in time) at those outputs; the lattice's
-/// limits; finite outputs. Measured: all 12 within, ℓ +2.6 … +3.4 %, w(0) and p(0) within
-/// 2.3 %; ℓ +0.1 … +1.3 % of the lubrication run. (Its volume balance, 6.5 %, is not asserted.)
+/// limits; finite outputs. Measured (session 7, with the scene's tip bookkeeping): all 12
+/// within, ℓ +1.3 … +2.2 %, w(0) −0.5 … −1.1 %, p(0) −1.4 … +2.7 %; against the lubrication run
+/// ℓ −0.2 … −1.2 %, w(0) −0.7 … −1.6 %. (Its volume balance, 0.4–1.3 % over [T/4, T], 6.4 % at
+/// breakdown, is not asserted.)
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),

@@ -158,6 +158,37 @@ impl Region {
     }
 }
 
+impl Region {
+    /// This region with its origin moved down and left by less than one cell `dx` (and its
+    /// size grown by one cell, so it still covers itself) such that `point` lies at the centre
+    /// of a lattice cell: a crack along a grid line through `point` then runs along a row of
+    /// cell centres, and a thin crack is one row of cells holding both faces instead of two
+    /// rows holding one face each. The lattice's error on thin cracks depends on that
+    /// alignment (hydrofrac docs/validation/lattice.md).
+    ///
+    /// ```
+    /// use hydrofrac_coupling::lattice::Region;
+    /// let r = Region::around_crack([0.0, 0.0], 0.1, 5e-3).centred_on_cell([0.0, 0.0], 4e-4);
+    /// let c = [-r.origin[0] / 4e-4, -r.origin[1] / 4e-4];
+    /// assert!((c[0].fract() - 0.5).abs() < 1e-9 && (c[1].fract() - 0.5).abs() < 1e-9);
+    /// ```
+    pub fn centred_on_cell(self, point: [f64; 2], dx: f64) -> Self {
+        let mut r = self;
+        for (((o, s), p), (o0, s0)) in r
+            .origin
+            .iter_mut()
+            .zip(&mut r.size)
+            .zip(point)
+            .zip(self.origin.into_iter().zip(self.size))
+        {
+            let k = ((p - o0) / dx - 0.5).floor();
+            *o = p - (k + 0.5) * dx;
+            *s = s0 + (o0 - *o) + dx;
+        }
+        r
+    }
+}
+
 /// The lattice's reference pressure for a pressure reference: σ0 for
 /// [`PressureReference::Net`], 0 for [`PressureReference::Absolute`] (then set
 /// [`LatticeConfig::reference_pressure`] to the in-situ pressure yourself).
