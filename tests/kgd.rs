@@ -524,9 +524,10 @@ fn lattice_steps(spec: &SceneSpec, steps: usize) -> Vec<hydrofrac::kgd::Sample> 
 /// well through breakdown (the inlet pressure rises from 0.5 σ_c, cohesive elements are
 /// inserted within the first 500 FEM steps) and
 /// reports, per sample, Mach and δp/p0 below the lattice's hard limits (0.3, 0.1) and finite
-/// pressures and openings. (The volume balance and the fluid in solid cells over a whole run
-/// are measured in docs/validation/lattice.md; at breakdown from the 0.15-cell slot they are
-/// a few % of the injected volume, above the issue's bounds.)
+/// pressures and openings. (The volume balance over a whole run is measured in
+/// docs/validation/lattice.md and asserted by the slow
+/// `scene_a_lattice_follows_the_lubrication_run_and_balances_its_volume`: 2.4 % of the injected
+/// volume at breakdown from the 0.15-cell slot, within 0.42 % over [T/4, T].)
 #[test]
 fn lattice_scene_pressurises_and_breaks_down_within_the_lattice_limits() {
     let spec = scene_a_lattice();
@@ -585,11 +586,15 @@ fn lattice_scene_is_identical_with_one_and_two_threads() {
 }
 
 /// Stability at the edges of the lattice (issue 9): BGK at τ = 0.505 is refused with a typed
-/// error naming `lattice.tau`; TRT at τ = 0.505 does not run stably in this scene — p0 grows
-/// like (τ − ½)⁻², so the well's first lattice step puts 2.6 MPa on a 0.15-cell slot and the
-/// solid is blown open — but it stops with a typed coupling error, never a NaN in the history;
-/// an injection rate 1e5 × scene A's breaks the Mach or δp/p0 limit and is refused before the
-/// first step, with the lattice's cost in the message.
+/// error naming `lattice.tau`; TRT at τ = 0.505 either stops with a typed coupling error or
+/// runs within the lattice's limits, never a NaN in the history; an injection rate 1e5 × scene
+/// A's breaks the Mach or δp/p0 limit and is refused before the first step, with the lattice's
+/// cost in the message. Measured for TRT: until session 7 it stopped with a coupling error (the
+/// FEM adapter kicked each load change with the solid's stable step, 146 × the step taken at
+/// this τ); it now runs 2 ms (3 063 lattice steps, Δx fixed at scene A's) with δp/p0 ≤ 0.001
+/// and Mach ≤ 6e-4 — but p0 grows like (τ − ½)⁻², so the first lattice steps put 138 kPa on the
+/// 0.15-cell slot and blow the crack open at 1.5 × the Rayleigh speed (a 20-ms run): stable
+/// numerically, not a usable scene.
 #[test]
 fn lattice_edges_are_refused_or_stop_with_typed_errors() {
     let mut s = scene_a_lattice();
@@ -600,12 +605,14 @@ fn lattice_edges_are_refused_or_stop_with_typed_errors() {
     }
     s.lattice.collision = hydrofrac::scene::LatticeCollision::Trt;
     s.lattice.max_steps = 1e7; // Δt ∝ τ − ½: 33 times more steps than at τ = 0.666
-    s.run.end_time = 2e-4;
+    s.lattice.cell_size = 0.558e-3; // scene A's (the automatic Δx follows the end time)
+    s.run.end_time = 2e-3;
     s.run.outputs = 1;
     let mut scene = KgdScene::new(&s).unwrap();
     match scene.run(|_| {}) {
+        Ok(summary) => assert_within_lattice_limits(&summary.lattice.expect("a lattice scene")),
         Err(KgdError::Coupling(_)) => {}
-        other => panic!("expected a typed coupling error, got {other:?}"),
+        Err(other) => panic!("expected a run or a typed coupling error, got {other:?}"),
     }
     assert_finite_inlet(&scene.history);
     let mut s = scene_a_lattice();

@@ -769,7 +769,8 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
                 *p = l;
             }
         }
-        // segment tractions after face-node forces (a fluid handover): the node forces go
+        // segment tractions after face-node forces (a caller switching fluids): the node
+        // forces go
         let clear_nodal = std::mem::take(&mut self.nodal_loaded);
         self.set_loads(|m| {
             if clear_nodal {

@@ -156,15 +156,14 @@ impl Region {
             size: [lx, ly],
         }
     }
-}
-
-impl Region {
-    /// This region with its origin moved down and left by less than one cell `dx` (and its
-    /// size grown by one cell, so it still covers itself) such that `point` lies at the centre
-    /// of a lattice cell: a crack along a grid line through `point` then runs along a row of
+    /// This region with its origin moved up and right by less than one cell `dx` and its far
+    /// edges one cell further out, such that `point` lies at the centre of a lattice cell (the
+    /// band loses less than a cell at its lower and left edges, which lie far from a crack it
+    /// was sized for): a crack along a grid line through `point` then runs along a row of
     /// cell centres, and a thin crack is one row of cells holding both faces instead of two
     /// rows holding one face each. The lattice's error on thin cracks depends on that
-    /// alignment (hydrofrac docs/validation/lattice.md).
+    /// alignment (hydrofrac docs/validation/lattice.md). A `dx` that is not finite and > 0
+    /// returns the region unchanged (the lattice's own checks then refuse it).
     ///
     /// ```
     /// use hydrofrac_coupling::lattice::Region;
@@ -173,6 +172,9 @@ impl Region {
     /// assert!((c[0].fract() - 0.5).abs() < 1e-9 && (c[1].fract() - 0.5).abs() < 1e-9);
     /// ```
     pub fn centred_on_cell(self, point: [f64; 2], dx: f64) -> Self {
+        if !(dx > 0.0 && dx.is_finite()) {
+            return self;
+        }
         let mut r = self;
         for (((o, s), p), (o0, s0)) in r
             .origin
