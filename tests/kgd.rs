@@ -745,6 +745,57 @@ fn scene_a_lattice_follows_the_lubrication_run_and_balances_its_volume() {
     assert_finite_inlet(&scene.history);
 }
 
+/// Scene A long with the lattice fluid (`scenes/scene_a_long_lattice.toml`, T = 16 s, about
+/// 25 minutes with its lubrication twin) against issue 9's criterion: ℓ and w(0) within 5 % and
+/// p(0) within 10 % of the universal solution, and ℓ and w(0) within 3 % of the lubrication run
+/// on the same mesh (`scenes/scene_a_long.toml`, interpolated in time), at ≥ 8 of the outputs in
+/// [T/4, T]; the lattice's limits; no fluid in fully solid cells; finite outputs. Measured
+/// (session 7): all 12 within — ℓ −0.2 … +2.0 %, w(0) −0.1 … +0.4 %, p(0) −0.4 … +4.8 %; ℓ −1.2
+/// … −2.2 %, w(0) +1.0 … +1.3 % of the lubrication run. Its volume balance (1.4–1.6 % over
+/// [T/4, T] in the lattice's books; the crack holds 0.13–0.9 % more than injected minus storage)
+/// is not asserted.
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 25–30 min (feature slow-tests)"
+)]
+fn scene_a_long_lattice_follows_the_universal_solution_and_the_lubrication_run() {
+    let lub = {
+        let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_a_long.toml")).unwrap();
+        let mut scene = KgdScene::new(&s).unwrap();
+        scene.run(|_| {}).unwrap();
+        scene.history
+    };
+    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
+    let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_a_long_lattice.toml")).unwrap();
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    let ok = |c: &hydrofrac::kgd::Comparison| {
+        let l = c.sim[0] / at(c.t, |s| s.half_length) - 1.0;
+        let w = c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0;
+        c.error[0].abs() < 0.05
+            && c.error[1].abs() < 0.05
+            && c.error[2].abs() < 0.10
+            && l.abs() < 0.03
+            && w.abs() < 0.03
+    };
+    let within = summary.comparisons.iter().filter(|c| ok(c)).count();
+    assert!(
+        within >= 8,
+        "{within} of {}: {:?}",
+        summary.comparisons.len(),
+        summary
+            .comparisons
+            .iter()
+            .map(|c| c.error)
+            .collect::<Vec<_>>()
+    );
+    let l = summary.lattice.expect("a lattice scene");
+    assert_within_lattice_limits(&l);
+    assert!(l.max_in_solid_cells == 0.0, "{l:?}");
+    assert_finite_inlet(&scene.history);
+}
+
 /// The lattice shut-in scene (`scenes/shutin_b_lattice.toml`, 4–5 min) shows the seed's pressure
 /// history: the well pressurises above its pre-pressure and breaks down (the pressure peak
 /// before the crack grows past the well); the crack then propagates and, after shut-in, arrests
