@@ -802,8 +802,9 @@ fn scene_a_long_lattice_follows_the_universal_solution_and_the_lubrication_run()
 /// by the reference of `shut_in_fracture_arrests_at_the_arrest_reference` (its tolerances and
 /// their reasons: ℓ within 10 % of the arrest reference, K = p(0)√(πℓ) in [0.95, 1.25] K_Ic,
 /// pressure uniform along the crack — here to 5 %, the lattice's δp carrying its own
-/// compressibility and tip cells); within the limits, never a NaN. Measured: breakdown 19.0 kPa
-/// at 0.015 s, ℓ −1.1 % of the arrest reference, K = 1.12 K_Ic, spread 1.1 %.
+/// compressibility and tip cells); within the limits, never a NaN. Measured (session 7, the
+/// scene's tip bookkeeping and cell-centred crack): breakdown 18.9 kPa at 0.015 s, ℓ −2.0 % of
+/// the arrest reference, K = 1.12 K_Ic, spread 0.0 % (session 6: 19.0 kPa, −1.1 %, 1.12, 1.1 %).
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
