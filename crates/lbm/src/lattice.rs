@@ -637,8 +637,9 @@ impl<T: Real> Lattice<T> {
     /// has come back) gives it up, p_α −= w_α r with r = min(vapour, δp − dp_min), so that the
     /// vapour of the lag never turns into liquid. Returns (fluid added, fluid removed) of this
     /// call, both ≥ 0 in the units of [`Lattice::total_mass`]; [`Lattice::vapour`] is their
-    /// running difference. The vapour of a cell that became fully solid is dropped (it is
-    /// returned as removed).
+    /// running difference, less the vapour of cells that became fully solid: a closing cell
+    /// hands its fluid to its neighbours ([`Lattice::update_objects`]), where its vapour stays
+    /// as liquid (so it is not returned as removed).
     ///
     /// Errors: `dp_min` not finite.
     pub fn apply_cavitation_reversible(&mut self, dp_min: f64) -> Result<(f64, f64), LbmError> {
@@ -666,7 +667,7 @@ impl<T: Real> Lattice<T> {
                 let c = y * nx + x;
                 if self.kind[c] == kind::SOLID {
                     if condense {
-                        removed += self.vapour[c];
+                        // its fluid went to its neighbours when it closed: liquid now
                         self.vapour[c] = 0.0;
                     }
                     continue;
