@@ -743,9 +743,8 @@ fn scene_a_lattice_follows_the_lubrication_run() {
 /// on the same mesh (`scenes/scene_a_long.toml`, interpolated in time), at ≥ 8 of the outputs in
 /// [T/4, T]; the lattice's limits; no fluid in fully solid cells; finite outputs. Measured
 /// (session 7): all 12 within — ℓ −0.2 … +2.0 %, w(0) −0.1 … +0.4 %, p(0) −0.4 … +4.8 %; ℓ −1.2
-/// … −2.2 %, w(0) +1.0 … +1.3 % of the lubrication run. Its volume balance (1.4–1.6 % over
-/// [T/4, T] in the lattice's books; the crack holds 0.13–0.9 % more than injected minus storage)
-/// is not asserted.
+/// … −2.2 %, w(0) +1.0 … +1.3 % of the lubrication run. Its volume balance (−2.9 … −4.3 % over
+/// [T/4, T] in the lattice's books, +0.5 … +2.7 % directly) is not asserted.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
