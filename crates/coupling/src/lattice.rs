@@ -245,9 +245,10 @@ pub struct LatticeConfig {
     /// With a cavitation floor: whether the vapour condenses
     /// (`hydrofrac_lbm::Lattice::apply_cavitation_reversible`): a cell that was filled at the
     /// floor gives that fill back once its pressure rises above it (the liquid front has
-    /// reached it), so the lag's vapour never becomes liquid that inflates the crack;
-    /// [`VolumeBalance::cavitated`] is then the vapour now held. `false` (default): the fill
-    /// stays (`apply_cavitation`).
+    /// reached it), so the lag's vapour does not become liquid that inflates the crack (except
+    /// what a cell that closes carries to its neighbours); [`VolumeBalance::cavitated`] is then
+    /// the floor's net fill, added less given back. `false` (default): the fill stays
+    /// (`apply_cavitation`).
     pub condensation: bool,
     /// Whether cells that open take their fluid from their active neighbours
     /// (`hydrofrac_lbm::Config::conserve_opened_mass`; [`VolumeBalance::created`] then 0).
