@@ -689,6 +689,56 @@ fn stiffer_solid_at_the_same_k_runs_at_a_smaller_tau() {
     assert_finite_inlet(&scene.history);
 }
 
+/// Runs the lubrication scene `lub_toml` and the lattice scene `lattice_toml` (the same mesh) and
+/// asserts issue 9's criterion at ≥ 8 of the lattice run's outputs in [T/4, T]: ℓ and w(0)
+/// within 3 % of the lubrication run (interpolated in time), w(0) within 5 % and p(0) within
+/// 10 % of the universal solution, and ℓ within 5 % of it when `universal_length`; then the
+/// lattice's limits and finite outputs. Returns the lattice run's summary.
+fn assert_lattice_follows_references(
+    lub_toml: &str,
+    lattice_toml: &str,
+    universal_length: bool,
+) -> hydrofrac::kgd::Summary {
+    let lub = {
+        let s = SceneSpec::from_toml_str(lub_toml).unwrap();
+        let mut scene = KgdScene::new(&s).unwrap();
+        scene.run(|_| {}).unwrap();
+        scene.history
+    };
+    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
+    let s = SceneSpec::from_toml_str(lattice_toml).unwrap();
+    let mut scene = KgdScene::new(&s).unwrap();
+    let summary = scene.run(|_| {}).unwrap();
+    let vs_lub = |c: &hydrofrac::kgd::Comparison| {
+        [
+            c.sim[0] / at(c.t, |s| s.half_length) - 1.0,
+            c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0,
+        ]
+    };
+    let ok = |c: &hydrofrac::kgd::Comparison| {
+        let [l, w] = vs_lub(c);
+        (!universal_length || c.error[0].abs() < 0.05)
+            && c.error[1].abs() < 0.05
+            && c.error[2].abs() < 0.10
+            && l.abs() < 0.03
+            && w.abs() < 0.03
+    };
+    let within = summary.comparisons.iter().filter(|c| ok(c)).count();
+    assert!(
+        within >= 8,
+        "{within} of {} outputs (t, errors, vs lubrication): {:?}",
+        summary.comparisons.len(),
+        summary
+            .comparisons
+            .iter()
+            .map(|c| (c.t, c.error, vs_lub(c)))
+            .collect::<Vec<_>>()
+    );
+    assert_within_lattice_limits(summary.lattice.as_ref().expect("a lattice scene"));
+    assert_finite_inlet(&scene.history);
+    summary
+}
+
 /// Scene A with the lattice fluid to T = 4 s against the universal solution and the lubrication
 /// run on the same mesh (`scenes/scene_a.toml`), on the points of issue 9 that hold
 /// (docs/validation/lattice.md §6): ℓ and w(0) within 3 % of the lubrication run (interpolated
@@ -706,35 +756,13 @@ fn stiffer_solid_at_the_same_k_runs_at_a_smaller_tau() {
     ignore = "slow: 7–9 min (feature slow-tests)"
 )]
 fn scene_a_lattice_follows_the_lubrication_run() {
-    let lub = {
-        let mut scene = KgdScene::new(&scene_a()).unwrap();
-        scene.run(|_| {}).unwrap();
-        scene.history
-    };
-    let spec = scene_a_lattice();
-    let mut scene = KgdScene::new(&spec).unwrap();
-    let summary = scene.run(|_| {}).unwrap();
-    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
-    let ok = |c: &hydrofrac::kgd::Comparison| {
-        let l = c.sim[0] / at(c.t, |s| s.half_length) - 1.0;
-        let w = c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0;
-        c.error[1].abs() < 0.05 && c.error[2].abs() < 0.10 && l.abs() < 0.03 && w.abs() < 0.03
-    };
-    let within = summary.comparisons.iter().filter(|c| ok(c)).count();
-    assert!(
-        within >= 8,
-        "{within} of {} outputs: {:?}",
-        summary.comparisons.len(),
-        summary
-            .comparisons
-            .iter()
-            .map(|c| (c.t, c.error, c.sim[0] / at(c.t, |s| s.half_length) - 1.0))
-            .collect::<Vec<_>>()
+    let summary = assert_lattice_follows_references(
+        include_str!("../scenes/scene_a.toml"),
+        include_str!("../scenes/scene_a_lattice.toml"),
+        false,
     );
     let l = summary.lattice.expect("a lattice scene");
-    assert_within_lattice_limits(&l);
     assert!(l.max_in_solid_cells == 0.0, "{l:?}");
-    assert_finite_inlet(&scene.history);
 }
 
 /// Scene A long with the lattice fluid (`scenes/scene_a_long_lattice.toml`, T = 16 s, about
@@ -751,40 +779,13 @@ fn scene_a_lattice_follows_the_lubrication_run() {
     ignore = "slow: 25–30 min (feature slow-tests)"
 )]
 fn scene_a_long_lattice_follows_the_universal_solution_and_the_lubrication_run() {
-    let lub = {
-        let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_a_long.toml")).unwrap();
-        let mut scene = KgdScene::new(&s).unwrap();
-        scene.run(|_| {}).unwrap();
-        scene.history
-    };
-    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
-    let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_a_long_lattice.toml")).unwrap();
-    let mut scene = KgdScene::new(&s).unwrap();
-    let summary = scene.run(|_| {}).unwrap();
-    let ok = |c: &hydrofrac::kgd::Comparison| {
-        let l = c.sim[0] / at(c.t, |s| s.half_length) - 1.0;
-        let w = c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0;
-        c.error[0].abs() < 0.05
-            && c.error[1].abs() < 0.05
-            && c.error[2].abs() < 0.10
-            && l.abs() < 0.03
-            && w.abs() < 0.03
-    };
-    let within = summary.comparisons.iter().filter(|c| ok(c)).count();
-    assert!(
-        within >= 8,
-        "{within} of {}: {:?}",
-        summary.comparisons.len(),
-        summary
-            .comparisons
-            .iter()
-            .map(|c| c.error)
-            .collect::<Vec<_>>()
+    let summary = assert_lattice_follows_references(
+        include_str!("../scenes/scene_a_long.toml"),
+        include_str!("../scenes/scene_a_long_lattice.toml"),
+        true,
     );
     let l = summary.lattice.expect("a lattice scene");
-    assert_within_lattice_limits(&l);
     assert!(l.max_in_solid_cells == 0.0, "{l:?}");
-    assert_finite_inlet(&scene.history);
 }
 
 /// The lattice shut-in scene (`scenes/shutin_b_lattice.toml`, 4–5 min) shows the seed's pressure
@@ -843,39 +844,11 @@ fn lattice_shut_in_pressurises_breaks_down_propagates_and_arrests() {
     ignore = "slow: 9–12 min (feature slow-tests)"
 )]
 fn scene_b_lattice_follows_the_universal_solution_and_the_lubrication_run() {
-    let lub = {
-        let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_b.toml")).unwrap();
-        let mut scene = KgdScene::new(&s).unwrap();
-        scene.run(|_| {}).unwrap();
-        scene.history
-    };
-    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
-    let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_b_lattice.toml")).unwrap();
-    let mut scene = KgdScene::new(&s).unwrap();
-    let summary = scene.run(|_| {}).unwrap();
-    let ok = |c: &hydrofrac::kgd::Comparison| {
-        let l = c.sim[0] / at(c.t, |s| s.half_length) - 1.0;
-        let w = c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0;
-        c.error[0].abs() < 0.05
-            && c.error[1].abs() < 0.05
-            && c.error[2].abs() < 0.10
-            && l.abs() < 0.03
-            && w.abs() < 0.03
-    };
-    let within = summary.comparisons.iter().filter(|c| ok(c)).count();
-    assert!(
-        within >= 8,
-        "{within} of {}: {:?}",
-        summary.comparisons.len(),
-        summary
-            .comparisons
-            .iter()
-            .map(|c| c.error)
-            .collect::<Vec<_>>()
+    assert_lattice_follows_references(
+        include_str!("../scenes/scene_b.toml"),
+        include_str!("../scenes/scene_b_lattice.toml"),
+        true,
     );
-    let l = summary.lattice.expect("a lattice scene");
-    assert_within_lattice_limits(&l);
-    assert_finite_inlet(&scene.history);
 }
 
 /// The FEM adapter's loads (`hydrofrac_coupling::fem::FemSolid`, rekicked as in scene A):
