@@ -1155,12 +1155,15 @@ impl<T: Real> Lattice<T> {
                 let i = self.idx(x, y, a);
                 self.f[i] = T::from_f64(feq(a, dp, v[0], v[1]));
             }
-            let givers: Vec<usize> = act
-                .iter()
-                .copied()
-                .filter(|&n| self.kind[n] != kind::SOLID)
-                .collect();
-            if self.cfg.conserve_opened_mass && !givers.is_empty() {
+            let givers: Vec<usize> = if self.cfg.conserve_opened_mass {
+                act.iter()
+                    .copied()
+                    .filter(|&n| self.kind[n] != kind::SOLID)
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            if !givers.is_empty() {
                 // the (still active) neighbours give the new cell's fluid, at rest
                 // (Σ w_α e_α = 0)
                 let share = dp / givers.len() as f64;
