@@ -44,3 +44,28 @@ pub fn max_abs_relative_error(sim: &[f64], reference: &[f64]) -> f64 {
         .map(|(s, r)| relative_error(*s, *r).abs())
         .fold(0.0, f64::max)
 }
+
+/// Linear interpolation of the samples (t, y) at time `at`; the times must be ascending.
+/// `None` outside [t₀, t_last] or for fewer than one sample. Used to compare two runs of one
+/// scene whose output times differ (the lattice and the lubrication fluid take different steps).
+///
+/// ```
+/// let t = [0.0, 1.0, 3.0];
+/// let y = [0.0, 2.0, 6.0];
+/// assert_eq!(hydrofrac::compare::interpolate_at(&t, &y, 2.0), Some(4.0));
+/// assert_eq!(hydrofrac::compare::interpolate_at(&t, &y, 3.5), None);
+/// ```
+pub fn interpolate_at(t: &[f64], y: &[f64], at: f64) -> Option<f64> {
+    let n = t.len().min(y.len());
+    if n == 0 || !(at >= t[0] && at <= t[n - 1]) {
+        return None;
+    }
+    // first sample at or after `at`
+    let j = t[..n].partition_point(|&s| s < at);
+    if t[j] == at || j == 0 {
+        return Some(y[j]);
+    }
+    let (t0, t1) = (t[j - 1], t[j]);
+    let s = (at - t0) / (t1 - t0);
+    Some(y[j - 1] + s * (y[j] - y[j - 1]))
+}

@@ -397,7 +397,7 @@ fn assert_slopes_and_balance(name: &str, summary: &hydrofrac::kgd::Summary) {
     );
 }
 
-/// Scene A run to 16 s (the README's main job; 2–3 min). Measured: 10 of 12 within.
+/// Scene A run to 16 s (the README's main job until session 8; 2–3 min). Measured: 10 of 12 within.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
@@ -756,13 +756,42 @@ fn assert_lattice_follows_references(
     ignore = "slow: 7–9 min (feature slow-tests)"
 )]
 fn scene_a_lattice_follows_the_lubrication_run() {
+    assert_scene_a_lattice_follows_the_lubrication_run(include_str!(
+        "../scenes/scene_a_lattice.toml"
+    ));
+}
+
+/// Scene A's lattice file `lattice_toml` against `scenes/scene_a.toml`
+/// ([`assert_lattice_follows_references`] without ℓ against the universal solution), with no
+/// fluid in fully solid cells; the lattice's report.
+fn assert_scene_a_lattice_follows_the_lubrication_run(
+    lattice_toml: &str,
+) -> hydrofrac::kgd::LatticeReport {
     let summary = assert_lattice_follows_references(
         include_str!("../scenes/scene_a.toml"),
-        include_str!("../scenes/scene_a_lattice.toml"),
+        lattice_toml,
         false,
     );
     let l = summary.lattice.expect("a lattice scene");
     assert!(l.max_in_solid_cells == 0.0, "{l:?}");
+    l
+}
+
+/// The README's main job (`scenes/scene_a_lattice_fast.toml`: scene A with the lattice, its
+/// geometry updated once a face vertex has moved 0.002 cells) on the same points as
+/// `scene_a_lattice_follows_the_lubrication_run`. Measured (session 8, 113 s): ℓ +0.8 … +2.1 %,
+/// w(0) −0.3 … −0.7 % of the lubrication run at all 12 outputs; w(0) −1.6 … −2.5 %, p(0) −0.7
+/// … −4.8 % of the universal solution (ℓ +4.8 … +8.6 %, not asserted, as for the exact geometry).
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 2–3 min (feature slow-tests)"
+)]
+fn main_job_scene_follows_the_lubrication_run() {
+    let l = assert_scene_a_lattice_follows_the_lubrication_run(include_str!(
+        "../scenes/scene_a_lattice_fast.toml"
+    ));
+    assert!(l.geometry_updates.1 > 0, "{l:?}");
 }
 
 /// Scene A long with the lattice fluid (`scenes/scene_a_long_lattice.toml`, T = 16 s, about

@@ -1,7 +1,10 @@
 //! Shared by the scene examples: runs a KGD scene file with a progress bar, writes its outputs
 //! and prints the summary. `KGD_STEP_LOG=1` adds the per-step diagnostic `steps.csv`
 //! (`KgdScene::set_step_log`); `KGD_DEBUG=1` prints a thinned history (also when the run fails).
-use hydrofrac::kgd::{KgdScene, summary_table};
+// Each example uses a part of this module.
+#![allow(dead_code)]
+
+use hydrofrac::kgd::{KgdScene, Sample, Summary, summary_table};
 use hydrofrac::scene::SceneSpec;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
@@ -20,26 +23,58 @@ pub fn exit_code(result: Result<(), Box<dyn std::error::Error>>) -> std::process
 
 /// Runs `spec` to its end time, writing into `out`.
 pub fn run_scene(spec: &SceneSpec, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let bar = ProgressBar::new(1000);
+    let summary = run_scene_with(spec, out, bar, true)
+        .map_err(|e| e as Box<dyn std::error::Error>)?
+        .summary;
+    println!("{}", summary_table(&summary));
+    println!("outputs in {}", out.display());
+    Ok(())
+}
+
+/// The progress bar style of the scene examples.
+pub fn bar_style() -> ProgressStyle {
+    ProgressStyle::with_template("{prefix} {bar:40} {percent:>3}% t = {msg} s, eta {eta}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+}
+
+/// A finished run: its history, summary, and the universal solution's ℓ, w(0), p(0) at each
+/// history time (zeros at t = 0).
+pub struct Run {
+    /// The scene's history.
+    pub history: Vec<Sample>,
+    /// What the run measured.
+    pub summary: Summary,
+    /// The universal KGD solution at the history's times.
+    pub reference: Vec<[f64; 3]>,
+}
+
+/// Runs `spec` to its end time with progress on `bar`, writes its outputs into `out` and
+/// returns the run; prints the scene's header line first if `header`.
+pub fn run_scene_with(
+    spec: &SceneSpec,
+    out: &Path,
+    bar: ProgressBar,
+    header: bool,
+) -> Result<Run, Box<dyn std::error::Error + Send + Sync>> {
     let mut scene = KgdScene::new(spec)?;
     if std::env::var_os("KGD_STEP_LOG").is_some() {
         // per-step diagnostics (kgd.rs `set_step_log`)
         scene.set_step_log(&out.join("steps.csv"))?;
     }
-    println!(
-        "{}: K = {:.4}, h = {:.3e} m, {} elements, cohesive length {:.3e} m, T = {} s",
-        spec.name,
-        spec.dimensionless_toughness(),
-        scene.element_size(),
-        scene.elements(),
-        spec.cohesive_length(),
-        spec.run.end_time
-    );
+    if header {
+        println!(
+            "{}: K = {:.4}, h = {:.3e} m, {} elements, cohesive length {:.3e} m, T = {} s",
+            spec.name,
+            spec.dimensionless_toughness(),
+            scene.element_size(),
+            scene.elements(),
+            spec.cohesive_length(),
+            spec.run.end_time
+        );
+    }
     let t_end = spec.run.end_time;
-    let bar = ProgressBar::new(1000);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {percent:>3}% t = {msg} s, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    bar.set_style(bar_style());
     let result = scene.run(|t| {
         bar.set_position((1000.0 * t / t_end) as u64);
         bar.set_message(format!("{t:.3}"));
@@ -67,7 +102,21 @@ pub fn run_scene(spec: &SceneSpec, out: &Path) -> Result<(), Box<dyn std::error:
     let summary = result?;
     bar.finish();
     scene.write_outputs(out, &summary)?;
-    println!("{}", summary_table(&summary));
-    println!("outputs in {}", out.display());
-    Ok(())
+    let reference = scene
+        .history
+        .iter()
+        .map(|s| {
+            if s.t > 0.0 {
+                let r = scene.reference.inlet(s.t)?;
+                Ok([r.length, r.opening, r.pressure])
+            } else {
+                Ok([0.0; 3])
+            }
+        })
+        .collect::<Result<_, hydrofrac_analytic::AnalyticError>>()?;
+    Ok(Run {
+        history: scene.history.clone(),
+        summary,
+        reference,
+    })
 }
