@@ -1734,6 +1734,7 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     cfg.geometry_tolerance = l.geometry_tolerance;
     cfg.condensation = l.condensation;
     cfg.conserve_opened_mass = l.conserve_opened_mass;
+    cfg.conserve_closed_mass = l.conserve_closed_mass;
     cfg.gap_closure = l.gap_closure.then(|| hydrofrac_lbm::GapClosure {
         gap_trt_magic: l.gap_closure_trt.then_some(hydrofrac_lbm::GAP_TRT_MAGIC),
         ..hydrofrac_lbm::GapClosure::default()

@@ -243,6 +243,11 @@ pub struct LatticeSpec {
     /// Whether lattice cells that open take their fluid from their neighbours
     /// (`hydrofrac_coupling::lattice::LatticeConfig::conserve_opened_mass`). Default `false`.
     pub conserve_opened_mass: bool,
+    /// Whether a lattice cell that closes with no active neighbour hands its fluid to the
+    /// active cells of the nearest ring of cells that has any (up to eight cells away), and a
+    /// closing cell's vapour moves with its fluid
+    /// (`hydrofrac_coupling::lattice::LatticeConfig::conserve_closed_mass`). Default `false`.
+    pub conserve_closed_mass: bool,
     /// Whether the lattice is placed so that the crack line (y = 0) and the well (x = 0) lie
     /// at cell centres (`hydrofrac_coupling::lattice::Region::centred_on_cell`): a thin crack
     /// is then one row of cells holding both faces. Default `false`: the band's lower-left
@@ -263,6 +268,7 @@ impl Default for LatticeSpec {
             geometry_tolerance: 0.0,
             condensation: false,
             conserve_opened_mass: false,
+            conserve_closed_mass: false,
             crack_on_cell_centres: false,
         }
     }

@@ -254,6 +254,13 @@ pub struct LatticeConfig {
     /// (`hydrofrac_lbm::Config::conserve_opened_mass`; [`VolumeBalance::created`] then 0).
     /// `false` (default): they are created at the neighbours' pressure.
     pub conserve_opened_mass: bool,
+    /// Whether a cell that closes with no active neighbour (a sliver at the tip) hands its
+    /// fluid to the active cells of the nearest ring of cells that has any (up to
+    /// `hydrofrac_lbm::CLOSED_MASS_REACH` cells away), and a closing cell's vapour moves
+    /// with its fluid (`hydrofrac_lbm::Config::conserve_closed_mass`;
+    /// [`VolumeBalance::lost`] then only what has no active cell that near). `false`
+    /// (default): a sliver's fluid is lost, a closing cell's vapour becomes liquid.
+    pub conserve_closed_mass: bool,
     /// Fewest cells one parallel task of a lattice step takes
     /// (`hydrofrac_lbm::Lattice::set_min_cells_per_task`; default
     /// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`): a crack band smaller than that is stepped
@@ -292,6 +299,7 @@ impl LatticeConfig {
             cavitation_pressure: None,
             condensation: false,
             conserve_opened_mass: false,
+            conserve_closed_mass: false,
             min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
             geometry_tolerance: 0.0,
         }
@@ -703,6 +711,7 @@ impl LatticeFluid {
         lc.collision = cfg.collision;
         lc.gap_closure = cfg.gap_closure;
         lc.conserve_opened_mass = cfg.conserve_opened_mass;
+        lc.conserve_closed_mass = cfg.conserve_closed_mass;
         // the crack never reaches the grid sides (fully solid there); walls at rest
         for s in 0..4 {
             lc.sides[s] = hydrofrac_lbm::Bc::Wall {

@@ -138,6 +138,14 @@ pub struct Config {
     /// exactly ([`GeometryUpdate::mass_created`] then 0). `false` (default): the new cell is
     /// created at its neighbours' mean δp and that fluid is booked as created.
     pub conserve_opened_mass: bool,
+    /// Whether a cell that closes (active → solid) with no active neighbour — a sliver at a
+    /// crack tip — hands its fluid to the active cells of the nearest ring of cells around it
+    /// that has any, up to [`CLOSED_MASS_REACH`] cells away (booked as lost,
+    /// [`GeometryUpdate::mass_lost`], only when none is that near), and
+    /// whether a closing cell's vapour ([`Lattice::apply_cavitation_reversible`]) moves with
+    /// its fluid to the cells that take it instead of turning into liquid. `false` (default):
+    /// such a cell's fluid is booked as lost, and the vapour of every closing cell is dropped.
+    pub conserve_closed_mass: bool,
 }
 
 impl Config {
@@ -155,6 +163,7 @@ impl Config {
             pressure_drop_x: 0.0,
             gap_closure: None,
             conserve_opened_mass: false,
+            conserve_closed_mass: false,
         }
     }
     /// Sets one side's boundary condition.
@@ -163,6 +172,10 @@ impl Config {
         self
     }
 }
+
+/// How far (cells, Chebyshev distance) a closing sliver cell looks for active cells to take
+/// its fluid ([`Config::conserve_closed_mass`]); beyond, its fluid is booked as lost.
+pub const CLOSED_MASS_REACH: i64 = 8;
 
 /// Cell classes.
 pub mod kind {
@@ -1100,23 +1113,60 @@ impl<T: Real> Lattice<T> {
             }
             v
         };
+        // the cells at Chebyshev distance r from c (periodic sides wrap)
+        let ring = |c: usize, r: i64| {
+            let (x, y) = ((c % nx) as i64, (c / nx) as i64);
+            (-r..=r)
+                .flat_map(move |dy| (-r..=r).map(move |dx| (dx, dy)))
+                .filter(move |&(dx, dy)| dx.abs().max(dy.abs()) == r)
+                .filter_map(move |(dx, dy)| {
+                    let (mut sx, mut sy) = (x + dx, y + dy);
+                    if per_x {
+                        sx = sx.rem_euclid(nx as i64);
+                    }
+                    if per_y {
+                        sy = sy.rem_euclid(ny as i64);
+                    }
+                    (sx >= 0 && sy >= 0 && sx < nx as i64 && sy < ny as i64)
+                        .then_some((sy * nx as i64 + sx) as usize)
+                })
+        };
         // closed cells: hand their mass to new active neighbours
         for &c in &closed {
             let (x, y) = (c % nx, c / nx);
             let m: f64 = (0..9).map(|a| self.f[self.idx(x, y, a)].to_f64()).sum();
-            let act: Vec<usize> = nbrs(c)
+            let mut act: Vec<usize> = nbrs(c)
                 .into_iter()
                 .filter(|&n| self.kind[n] != kind::SOLID)
                 .collect();
+            if act.is_empty() && self.cfg.conserve_closed_mass {
+                // a sliver: the active cells of the nearest ring around it that has any
+                for r in 2..=CLOSED_MASS_REACH {
+                    act = ring(c, r)
+                        .filter(|&n| self.kind[n] != kind::SOLID)
+                        .collect();
+                    if !act.is_empty() {
+                        break;
+                    }
+                }
+            }
             if act.is_empty() {
                 upd.mass_lost += m;
             } else {
                 let share = m / act.len() as f64;
-                for n in act {
+                let vapour = if self.cfg.conserve_closed_mass && self.vapour.len() == nx * ny {
+                    std::mem::take(&mut self.vapour[c]) / act.len() as f64
+                } else {
+                    0.0
+                };
+                for &n in &act {
                     let (xn, yn) = (n % nx, n / nx);
                     for a in 0..9 {
                         let i = self.idx(xn, yn, a);
                         self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * share);
+                    }
+                    if vapour != 0.0 {
+                        self.vapour[n] += vapour;
                     }
                 }
             }

@@ -527,6 +527,55 @@ fn condensation_takes_back_the_cavitation_fill_once_the_liquid_returns() {
 /// and pressurised), every geometry update conserves Σδp exactly and books nothing as
 /// created; without it the same updates create fluid at the neighbours' pressure (booked, and
 /// nonzero here since the fluid is pressurised).
+/// A sliver cell (one active cell walled in on all eight sides, the open channel two rows
+/// above) that closes: with `conserve_closed_mass` its fluid goes to the channel's cells within
+/// two cells (nothing lost, Σδp conserved) and its vapour moves with it (the lattice's vapour
+/// unchanged by the update); without, its fluid is booked as lost.
+#[test]
+fn closing_sliver_cells_hand_their_fluid_and_vapour_to_cells_two_away() {
+    let rect = |x0: f64, y0: f64, x1: f64, y1: f64| {
+        SolidObject::rectangle(x0, y0, x1, y1, [0.0; 2]).unwrap()
+    };
+    for conserve in [true, false] {
+        let mut cfg = Config::new(24, 12, 0.8);
+        cfg.conserve_closed_mass = conserve;
+        let mut lat: Lattice = Lattice::new(cfg).unwrap();
+        // rows 0–2 and row 4 solid, row 3 solid except the pocket cell (5, 3); rows 5–9 open
+        lat.set_objects(vec![
+            rect(-1.0, -1.0, 25.0, 3.0),
+            rect(-1.0, 4.0, 25.0, 5.0),
+            rect(-1.0, 3.0, 5.0, 4.0),
+            rect(6.0, 3.0, 25.0, 4.0),
+            rect(-1.0, 10.0, 25.0, 13.0),
+        ])
+        .unwrap();
+        assert_eq!(
+            lat.cell_kind(5, 3),
+            lattice::kind::FLUID,
+            "the pocket is open"
+        );
+        assert_eq!(lat.cell_kind(5, 4), lattice::kind::SOLID);
+        lat.set_equilibrium(|_, _| (-0.02, [0.0; 2]));
+        // the floor fills every open cell to −0.01: 0.01 of vapour each
+        let (added, _) = lat.apply_cavitation_reversible(-0.01).unwrap();
+        assert!(added > 0.0);
+        let (m0, v0) = (lat.total_mass(), lat.vapour());
+        let pocket = lat.cell_state(5, 3).unwrap().dp;
+        let upd = lat.update_object(2, rect(-1.0, 3.0, 6.0, 4.0)).unwrap();
+        assert_eq!(upd.cells_closed, 1);
+        if conserve {
+            assert_eq!(upd.mass_lost, 0.0);
+            assert!((lat.total_mass() - m0).abs() < 1e-14, "Σδp conserved");
+            assert!((lat.vapour() - v0).abs() < 1e-14, "the vapour moved");
+            // the channel's cells within two cells of the pocket took its fluid
+            assert!(lat.cell_state(5, 5).unwrap().dp < -0.01);
+        } else {
+            assert!((upd.mass_lost - pocket).abs() < 1e-14, "{upd:?}");
+            assert!((lat.total_mass() + upd.mass_lost - m0).abs() < 1e-14);
+        }
+    }
+}
+
 #[test]
 fn opening_cells_take_their_fluid_from_their_neighbours() {
     let face = |y: f64| {
