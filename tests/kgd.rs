@@ -740,37 +740,38 @@ fn assert_lattice_follows_references(
 }
 
 /// Scene A with the lattice fluid to T = 4 s against the universal solution and the lubrication
-/// run on the same mesh (`scenes/scene_a.toml`), on the points of issue 9 that hold
-/// (docs/validation/lattice.md §6): ℓ and w(0) within 3 % of the lubrication run (interpolated
-/// in time) and p(0) within 10 %, w(0) within 5 % of the universal solution at ≥ 8 of the
+/// run on the same mesh (`scenes/scene_a.toml`), issue 9's accuracy criterion
+/// (docs/validation/lattice.md §6): ℓ and w(0) within 5 %, p(0) within 10 % of the universal
+/// solution and ℓ, w(0) within 3 % of the lubrication run (interpolated in time) at ≥ 8 of the
 /// outputs in [T/4, T]; the lattice's Mach and δp/p0 below its hard limits and no fluid in
-/// fully solid cells; finite outputs. Measured (session 7, the scene's tip bookkeeping and
-/// cell-centred crack): ℓ +0.7 … +2.1 %, w(0) −0.4 … −0.7 % of the lubrication run at all 12
-/// outputs; p(0) −0.5 … −4.8 %, w(0) −1.7 … −2.5 % of the universal solution. Not asserted
-/// because they do not hold: ℓ within 5 % of the universal solution (+4.8 … +8.5 %; the
-/// lubrication run on this mesh is +3.5 … +7.7 %, so the mesh's own excess) and the 0.5 % volume
-/// balance (+0.33 … −0.68 % over [T/4, T], 2.4 % at breakdown).
+/// fully solid cells; finite outputs. Measured (session 8, the scene's tip bookkeeping with
+/// `conserve_closed_mass`): ℓ +2.4 … +7.8 % (within 5 % at 8 of 12, from 2 s on), w(0) −1.8 …
+/// −2.6 %, p(0) −3.9 … +0.9 % of the universal solution; ℓ −1.2 … +0.2 %, w(0) −0.5 … −0.9 % of
+/// the lubrication run at all 12. Not asserted because it does not hold: the 0.5 % volume
+/// balance (−1.25 % at T in the lattice's books).
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
-    ignore = "slow: 7–9 min (feature slow-tests)"
+    ignore = "slow: 5–8 min (feature slow-tests)"
 )]
 fn scene_a_lattice_follows_the_lubrication_run() {
-    assert_scene_a_lattice_follows_the_lubrication_run(include_str!(
-        "../scenes/scene_a_lattice.toml"
-    ));
+    assert_scene_a_lattice_follows_the_lubrication_run(
+        include_str!("../scenes/scene_a_lattice.toml"),
+        true,
+    );
 }
 
 /// Scene A's lattice file `lattice_toml` against `scenes/scene_a.toml`
-/// ([`assert_lattice_follows_references`] without ℓ against the universal solution), with no
-/// fluid in fully solid cells; the lattice's report.
+/// ([`assert_lattice_follows_references`], ℓ against the universal solution when
+/// `universal_length`), with no fluid in fully solid cells; the lattice's report.
 fn assert_scene_a_lattice_follows_the_lubrication_run(
     lattice_toml: &str,
+    universal_length: bool,
 ) -> hydrofrac::kgd::LatticeReport {
     let summary = assert_lattice_follows_references(
         include_str!("../scenes/scene_a.toml"),
         lattice_toml,
-        false,
+        universal_length,
     );
     let l = summary.lattice.expect("a lattice scene");
     assert!(l.max_in_solid_cells == 0.0, "{l:?}");
@@ -779,18 +780,21 @@ fn assert_scene_a_lattice_follows_the_lubrication_run(
 
 /// The README's main job (`scenes/scene_a_lattice_fast.toml`: scene A with the lattice, its
 /// geometry updated once a face vertex has moved 0.002 cells) on the same points as
-/// `scene_a_lattice_follows_the_lubrication_run`. Measured (session 8, 113 s): ℓ +0.8 … +2.1 %,
-/// w(0) −0.3 … −0.7 % of the lubrication run at all 12 outputs; w(0) −1.6 … −2.5 %, p(0) −0.7
-/// … −4.8 % of the universal solution (ℓ +4.8 … +8.6 %, not asserted, as for the exact geometry).
+/// `scene_a_lattice_follows_the_lubrication_run` but ℓ against the universal solution. Measured
+/// (session 8, 115 s): ℓ +0.7 … +2.1 %, w(0) −0.3 … −0.7 % of the lubrication run at all 12
+/// outputs; w(0) −1.6 … −2.5 %, p(0) −0.5 … −4.9 % of the universal solution. Not asserted: ℓ
+/// within 5 % of the universal solution (+4.8 … +8.5 %: with the tolerance the tip's cells
+/// open at full geometry updates only; the exact geometry is within 5 % at 8 of 12).
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
     ignore = "slow: 2–3 min (feature slow-tests)"
 )]
 fn main_job_scene_follows_the_lubrication_run() {
-    let l = assert_scene_a_lattice_follows_the_lubrication_run(include_str!(
-        "../scenes/scene_a_lattice_fast.toml"
-    ));
+    let l = assert_scene_a_lattice_follows_the_lubrication_run(
+        include_str!("../scenes/scene_a_lattice_fast.toml"),
+        false,
+    );
     assert!(l.geometry_updates.1 > 0, "{l:?}");
 }
 
