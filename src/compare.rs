@@ -46,7 +46,7 @@ pub fn max_abs_relative_error(sim: &[f64], reference: &[f64]) -> f64 {
 }
 
 /// Linear interpolation of the samples (t, y) at time `at`; the times must be ascending.
-/// `None` outside [t₀, t_last] or for fewer than one sample. Used to compare two runs of one
+/// `None` outside [t₀, t_last] or without samples. Used to compare two runs of one
 /// scene whose output times differ (the lattice and the lubrication fluid take different steps).
 ///
 /// ```

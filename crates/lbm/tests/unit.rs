@@ -522,11 +522,6 @@ fn condensation_takes_back_the_cavitation_fill_once_the_liquid_returns() {
     ));
 }
 
-/// With `conserve_opened_mass` a cell that opens takes its fluid from its active neighbours:
-/// over an opening slot (the upper face lifting through whole rows of cells, fluid injected
-/// and pressurised), every geometry update conserves Σδp exactly and books nothing as
-/// created; without it the same updates create fluid at the neighbours' pressure (booked, and
-/// nonzero here since the fluid is pressurised).
 /// A sliver cell (one active cell walled in on all eight sides, the open channel two rows
 /// above) that closes: with `conserve_closed_mass` its fluid goes to the channel's cells within
 /// two cells (nothing lost, Σδp conserved) and its vapour moves with it (the lattice's vapour
@@ -576,6 +571,11 @@ fn closing_sliver_cells_hand_their_fluid_and_vapour_to_cells_two_away() {
     }
 }
 
+/// With `conserve_opened_mass` a cell that opens takes its fluid from its active neighbours:
+/// over an opening slot (the upper face lifting through whole rows of cells, fluid injected
+/// and pressurised), every geometry update conserves Σδp exactly and books nothing as
+/// created; without it the same updates create fluid at the neighbours' pressure (booked, and
+/// nonzero here since the fluid is pressurised).
 #[test]
 fn opening_cells_take_their_fluid_from_their_neighbours() {
     let face = |y: f64| {
