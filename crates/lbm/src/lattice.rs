@@ -1096,40 +1096,31 @@ impl<T: Real> Lattice<T> {
         let ny = self.cfg.ny;
         let per_x = matches!(self.cfg.sides[0], Bc::Periodic);
         let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
-        let nbrs = |c: usize| -> Vec<usize> {
-            let (x, y) = ((c % nx) as i64, (c / nx) as i64);
-            let mut v = Vec::new();
-            for e in E.iter().skip(1) {
-                let (mut sx, mut sy) = (x + e[0] as i64, y + e[1] as i64);
-                if per_x {
-                    sx = sx.rem_euclid(nx as i64);
-                }
-                if per_y {
-                    sy = sy.rem_euclid(ny as i64);
-                }
-                if sx >= 0 && sy >= 0 && sx < nx as i64 && sy < ny as i64 {
-                    v.push((sy * nx as i64 + sx) as usize);
-                }
+        // the cell at offset (dx, dy) from c, if on the grid (periodic sides wrap)
+        let offset = move |c: usize, dx: i64, dy: i64| -> Option<usize> {
+            let (mut sx, mut sy) = ((c % nx) as i64 + dx, (c / nx) as i64 + dy);
+            if per_x {
+                sx = sx.rem_euclid(nx as i64);
             }
-            v
+            if per_y {
+                sy = sy.rem_euclid(ny as i64);
+            }
+            (sx >= 0 && sy >= 0 && sx < nx as i64 && sy < ny as i64)
+                .then_some((sy * nx as i64 + sx) as usize)
         };
-        // the cells at Chebyshev distance r from c (periodic sides wrap)
+        // the eight neighbours of c, in the lattice's direction order
+        let nbrs = |c: usize| -> Vec<usize> {
+            E.iter()
+                .skip(1)
+                .filter_map(|e| offset(c, e[0] as i64, e[1] as i64))
+                .collect()
+        };
+        // the cells at Chebyshev distance r from c
         let ring = |c: usize, r: i64| {
-            let (x, y) = ((c % nx) as i64, (c / nx) as i64);
             (-r..=r)
                 .flat_map(move |dy| (-r..=r).map(move |dx| (dx, dy)))
                 .filter(move |&(dx, dy)| dx.abs().max(dy.abs()) == r)
-                .filter_map(move |(dx, dy)| {
-                    let (mut sx, mut sy) = (x + dx, y + dy);
-                    if per_x {
-                        sx = sx.rem_euclid(nx as i64);
-                    }
-                    if per_y {
-                        sy = sy.rem_euclid(ny as i64);
-                    }
-                    (sx >= 0 && sy >= 0 && sx < nx as i64 && sy < ny as i64)
-                        .then_some((sy * nx as i64 + sx) as usize)
-                })
+                .filter_map(move |(dx, dy)| offset(c, dx, dy))
         };
         // closed cells: hand their mass to new active neighbours
         for &c in &closed {
