@@ -770,7 +770,7 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
             }
         }
         // segment tractions after face-node forces (a caller switching fluids): the node
-        // forces go
+        // forces are cleared
         let clear_nodal = std::mem::take(&mut self.nodal_loaded);
         self.set_loads(|m| {
             if clear_nodal {

@@ -175,19 +175,18 @@ impl Region {
         if !(dx > 0.0 && dx.is_finite()) {
             return self;
         }
-        let mut r = self;
-        for (((o, s), p), (o0, s0)) in r
-            .origin
-            .iter_mut()
-            .zip(&mut r.size)
-            .zip(point)
-            .zip(self.origin.into_iter().zip(self.size))
-        {
-            let k = ((p - o0) / dx - 0.5).floor();
-            *o = p - (k + 0.5) * dx;
-            *s = s0 + (o0 - *o) + dx;
+        // one axis: (new origin, new size) from the point, the origin and the size
+        let place = |p: f64, o: f64, s: f64| {
+            let k = ((p - o) / dx - 0.5).floor();
+            let o_new = p - (k + 0.5) * dx;
+            (o_new, s + (o - o_new) + dx)
+        };
+        let (ox, sx) = place(point[0], self.origin[0], self.size[0]);
+        let (oy, sy) = place(point[1], self.origin[1], self.size[1]);
+        Region {
+            origin: [ox, oy],
+            size: [sx, sy],
         }
-        r
     }
 }
 
