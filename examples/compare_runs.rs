@@ -13,6 +13,7 @@
 //! then the crack tip at the last output (`profiles.csv`): opening and net pressure of every
 //! run at the stations of the first run in the outer fifth of its half-length (x > 0), with
 //! the universal solution's.
+use hydrofrac::compare::interpolate_at;
 use hydrofrac::output::{LinePlot, Series, SeriesStyle};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -165,23 +166,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let n = first["t_s"].len();
         for i in (n / 2..n).step_by((n / 24).max(1)) {
             let t = first["t_s"][i];
-            let ts = &h["t_s"];
-            let Some(j) = ts.windows(2).position(|w| w[0] <= t && t <= w[1]) else {
-                continue;
+            // this run interpolated at the first run's time; skipped outside this run
+            let d = |c: &str| {
+                interpolate_at(&h["t_s"], &h[c], t).map(|v| 100.0 * (v / first[c][i] - 1.0))
             };
-            let th = if ts[j + 1] > ts[j] {
-                (t - ts[j]) / (ts[j + 1] - ts[j])
-            } else {
-                0.0
-            };
-            let at = |c: &str| h[c][j] + th * (h[c][j + 1] - h[c][j]);
-            let d = |c: &str| 100.0 * (at(c) / first[c][i] - 1.0);
-            println!(
-                "| {t:.3} | {label} | {:+.2} % | {:+.2} % | {:+.2} % |",
+            let (Some(l), Some(w), Some(p)) = (
                 d("half_length_m"),
                 d("inlet_aperture_m"),
-                d("inlet_pressure_pa")
-            );
+                d("inlet_pressure_pa"),
+            ) else {
+                continue;
+            };
+            println!("| {t:.3} | {label} | {l:+.2} % | {w:+.2} % | {p:+.2} % |");
         }
     }
     // the tip at the last output

@@ -476,21 +476,6 @@ fn lattice_scenes_report_their_cost_up_front() {
     );
 }
 
-/// `f` of a run's history at time `t`, interpolated linearly between the samples around it
-/// (another run's output times need not be among them).
-fn interpolated(
-    history: &[hydrofrac::kgd::Sample],
-    t: f64,
-    f: fn(&hydrofrac::kgd::Sample) -> f64,
-) -> f64 {
-    let i = history
-        .windows(2)
-        .position(|w| w[0].t <= t && t <= w[1].t)
-        .unwrap();
-    let (a, b) = (&history[i], &history[i + 1]);
-    f(a) + (t - a.t) / (b.t - a.t) * (f(b) - f(a))
-}
-
 /// Every sample's inlet pressure and aperture are finite (no NaN reached the outputs).
 fn assert_finite_inlet(history: &[hydrofrac::kgd::Sample]) {
     for x in history {
@@ -705,14 +690,20 @@ fn assert_lattice_follows_references(
         scene.run(|_| {}).unwrap();
         scene.history
     };
-    let at = |t: f64, f: fn(&hydrofrac::kgd::Sample) -> f64| interpolated(&lub, t, f);
+    // the lubrication run's ℓ and w(0) at the lattice run's output times (interpolated)
+    let lub_t: Vec<f64> = lub.iter().map(|s| s.t).collect();
+    let lub_l: Vec<f64> = lub.iter().map(|s| s.half_length).collect();
+    let lub_w: Vec<f64> = lub.iter().map(|s| s.inlet_aperture).collect();
+    let at = |t: f64, y: &[f64]| {
+        hydrofrac::compare::interpolate_at(&lub_t, y, t).expect("t within the lubrication run")
+    };
     let s = SceneSpec::from_toml_str(lattice_toml).unwrap();
     let mut scene = KgdScene::new(&s).unwrap();
     let summary = scene.run(|_| {}).unwrap();
     let vs_lub = |c: &hydrofrac::kgd::Comparison| {
         [
-            c.sim[0] / at(c.t, |s| s.half_length) - 1.0,
-            c.sim[1] / at(c.t, |s| s.inlet_aperture) - 1.0,
+            c.sim[0] / at(c.t, &lub_l) - 1.0,
+            c.sim[1] / at(c.t, &lub_w) - 1.0,
         ]
     };
     let ok = |c: &hydrofrac::kgd::Comparison| {
@@ -755,24 +746,21 @@ fn assert_lattice_follows_references(
     ignore = "slow: 5–8 min (feature slow-tests)"
 )]
 fn scene_a_lattice_follows_the_lubrication_run() {
-    assert_scene_a_lattice_follows_the_lubrication_run(
+    assert_lattice_follows_references_with_dry_rock(
+        include_str!("../scenes/scene_a.toml"),
         include_str!("../scenes/scene_a_lattice.toml"),
         true,
     );
 }
 
-/// Scene A's lattice file `lattice_toml` against `scenes/scene_a.toml`
-/// ([`assert_lattice_follows_references`], ℓ against the universal solution when
-/// `universal_length`), with no fluid in fully solid cells; the lattice's report.
-fn assert_scene_a_lattice_follows_the_lubrication_run(
+/// [`assert_lattice_follows_references`] with no fluid in fully solid cells; the lattice's
+/// report.
+fn assert_lattice_follows_references_with_dry_rock(
+    lub_toml: &str,
     lattice_toml: &str,
     universal_length: bool,
 ) -> hydrofrac::kgd::LatticeReport {
-    let summary = assert_lattice_follows_references(
-        include_str!("../scenes/scene_a.toml"),
-        lattice_toml,
-        universal_length,
-    );
+    let summary = assert_lattice_follows_references(lub_toml, lattice_toml, universal_length);
     let l = summary.lattice.expect("a lattice scene");
     assert!(l.max_in_solid_cells == 0.0, "{l:?}");
     l
@@ -791,7 +779,8 @@ fn assert_scene_a_lattice_follows_the_lubrication_run(
     ignore = "slow: 2–3 min (feature slow-tests)"
 )]
 fn main_job_scene_follows_the_lubrication_run() {
-    let l = assert_scene_a_lattice_follows_the_lubrication_run(
+    let l = assert_lattice_follows_references_with_dry_rock(
+        include_str!("../scenes/scene_a.toml"),
         include_str!("../scenes/scene_a_lattice_fast.toml"),
         false,
     );
@@ -812,13 +801,11 @@ fn main_job_scene_follows_the_lubrication_run() {
     ignore = "slow: 25–30 min (feature slow-tests)"
 )]
 fn scene_a_long_lattice_follows_the_universal_solution_and_the_lubrication_run() {
-    let summary = assert_lattice_follows_references(
+    assert_lattice_follows_references_with_dry_rock(
         include_str!("../scenes/scene_a_long.toml"),
         include_str!("../scenes/scene_a_long_lattice.toml"),
         true,
     );
-    let l = summary.lattice.expect("a lattice scene");
-    assert!(l.max_in_solid_cells == 0.0, "{l:?}");
 }
 
 /// The lattice shut-in scene (`scenes/shutin_b_lattice.toml`, 4–5 min) shows the seed's pressure
