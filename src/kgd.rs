@@ -273,6 +273,8 @@ pub struct LatticeReport {
     pub worst_transfer: (f64, f64),
     /// Geometry updates of the lattice: (full, wall velocities only; `lattice.geometry_tolerance`).
     pub geometry_updates: (u64, u64),
+    /// Geometry updates of the tip zone alone (`lattice.tip_zone`).
+    pub tip_geometry_updates: u64,
 }
 
 /// What a finished run measured.
@@ -1190,6 +1192,7 @@ impl KgdScene {
                     .fold(0.0, f64::max),
                 worst_transfer: lf.worst_transfer(),
                 geometry_updates: lf.geometry_updates(),
+                tip_geometry_updates: lf.tip_updates(),
             }
         });
         Ok(Summary {
@@ -1732,6 +1735,7 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     cfg.well_radius = 1.5 * dx;
     cfg.monitor_every = 10;
     cfg.geometry_tolerance = l.geometry_tolerance;
+    cfg.tip_zone = l.tip_zone;
     cfg.condensation = l.condensation;
     cfg.conserve_opened_mass = l.conserve_opened_mass;
     cfg.conserve_closed_mass = l.conserve_closed_mass;
@@ -1852,7 +1856,7 @@ pub fn summary_table(s: &Summary) -> String {
             "lattice {} x {} cells, dx = {:.3e} m, dt = {:.3e} s, tau = {}: max Mach {:.2e}, \
              max |dp|/p0 {:.3}; at the end ÷ injected: storage {:+.2e}, cavitated (lag) {:.2e}; \
              max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}; \
-             geometry updates {} full, {} velocity only\n",
+             geometry updates {} full, {} tip zone, {} velocity only\n",
             l.grid.0,
             l.grid.1,
             l.dx,
@@ -1866,6 +1870,7 @@ pub fn summary_table(s: &Summary) -> String {
             l.worst_transfer.0,
             l.worst_transfer.1,
             l.geometry_updates.0,
+            l.tip_geometry_updates,
             l.geometry_updates.1
         ));
     }

@@ -236,6 +236,11 @@ pub struct LatticeSpec {
     /// grew); in between the wall velocities alone are updated
     /// (`hydrofrac_coupling::lattice::LatticeConfig::geometry_tolerance`).
     pub geometry_tolerance: f64,
+    /// Tip zone of the geometry tolerance (lattice cells, ≥ 0). Default 0. > 0 (with
+    /// `geometry_tolerance` > 0): face vertices within this distance of a crack end follow the
+    /// faces at every lattice step, the others keep the tolerance
+    /// (`hydrofrac_coupling::lattice::LatticeConfig::tip_zone`).
+    pub tip_zone: f64,
     /// With `numerics.fluid_lag`: whether the lattice's cavitation fill condenses once the
     /// liquid comes back (`hydrofrac_coupling::lattice::LatticeConfig::condensation`). Default
     /// `false`.
@@ -266,6 +271,7 @@ impl Default for LatticeSpec {
             max_steps: 1e6,
             lattice_steps_per_fem_step: 1,
             geometry_tolerance: 0.0,
+            tip_zone: 0.0,
             condensation: false,
             conserve_opened_mass: false,
             conserve_closed_mass: false,
@@ -521,6 +527,13 @@ impl SceneSpec {
                 key: "lattice.geometry_tolerance",
                 value: l.geometry_tolerance,
                 bound: "must lie in [0, 0.5] cells",
+            });
+        }
+        if !(l.tip_zone >= 0.0 && l.tip_zone.is_finite()) {
+            return Err(SceneError::Parameter {
+                key: "lattice.tip_zone",
+                value: l.tip_zone,
+                bound: "must be finite and >= 0 cells",
             });
         }
         Ok(())

@@ -767,24 +767,27 @@ fn assert_lattice_follows_references_with_dry_rock(
 }
 
 /// The README's main job (`scenes/scene_a_lattice_fast.toml`: scene A with the lattice, its
-/// geometry updated once a face vertex has moved 0.002 cells) on the same points as
-/// `scene_a_lattice_follows_the_lubrication_run` but ℓ against the universal solution. Measured
-/// (session 8, 115 s): ℓ +0.7 … +2.1 %, w(0) −0.3 … −0.7 % of the lubrication run at all 12
-/// outputs; w(0) −1.6 … −2.5 %, p(0) −0.5 … −4.9 % of the universal solution. Not asserted: ℓ
-/// within 5 % of the universal solution (+4.8 … +8.5 %: with the tolerance the tip's cells
-/// open at full geometry updates only; the exact geometry is within 5 % at 8 of 12).
+/// geometry updated once a face vertex has moved 0.002 cells, except within 8 cells of the tips
+/// where it follows the faces at every step) against issue 9's criterion, as
+/// `scene_a_lattice_follows_the_lubrication_run`. Measured (session 9, 151 s): ℓ +2.9 … +7.8 %
+/// (within 5 % at 8 of 12 outputs, from 2 s on), w(0) −1.8 … −2.6 %, p(0) −3.9 … +1.0 % of the
+/// universal solution; ℓ −0.6 … +0.2 %, w(0) −0.5 … −0.9 % of the lubrication run. Without the
+/// tip zone (session 8, 115 s) ℓ was +4.8 … +8.5 % (2 of 12): the tip's cells opened at full
+/// geometry updates only.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
     ignore = "slow: 2–3 min (feature slow-tests)"
 )]
-fn main_job_scene_follows_the_lubrication_run() {
+fn main_job_scene_follows_the_universal_solution_and_the_lubrication_run() {
     let l = assert_lattice_follows_references_with_dry_rock(
         include_str!("../scenes/scene_a.toml"),
         include_str!("../scenes/scene_a_lattice_fast.toml"),
-        false,
+        true,
     );
-    assert!(l.geometry_updates.1 > 0, "{l:?}");
+    // the tolerance and the tip zone both acted
+    assert!(l.tip_geometry_updates > 0, "{l:?}");
+    assert!(l.geometry_updates.0 < l.tip_geometry_updates, "{l:?}");
 }
 
 /// Scene A long with the lattice fluid (`scenes/scene_a_long_lattice.toml`, T = 16 s, about

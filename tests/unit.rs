@@ -169,4 +169,23 @@ fn bad_scene_values_name_their_key() {
             _ => panic!("tolerance {tol}: {r:?}"),
         }
     }
+    // its tip zone is a finite length >= 0 cells
+    for (zone, ok) in [("8.0", true), ("-1.0", false), ("inf", false)] {
+        let t = lattice.replace(
+            "lattice_steps_per_fem_step = 2",
+            &format!("lattice_steps_per_fem_step = 2\ntip_zone = {zone}"),
+        );
+        let r = SceneSpec::from_toml_str(&t);
+        match (ok, &r) {
+            (true, Ok(s)) => assert_eq!(s.lattice.tip_zone, 8.0),
+            (
+                false,
+                Err(SceneError::Parameter {
+                    key: "lattice.tip_zone",
+                    ..
+                }),
+            ) => {}
+            _ => panic!("tip zone {zone}: {r:?}"),
+        }
+    }
 }

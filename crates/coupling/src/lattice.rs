@@ -272,6 +272,15 @@ pub struct LatticeConfig {
     /// plans stay those of the last full update, whose faces lag the true ones by at most the
     /// tolerance, at a fraction of the cost. 0: every update is a full one.
     pub geometry_tolerance: f64,
+    /// Tip zone of the geometry tolerance (lattice cells, ≥ 0; default 0): with
+    /// [`Self::geometry_tolerance`] > 0, face vertices within this distance of a crack end
+    /// station (and the polygons' closing vertices, all at the tips or frozen) follow the
+    /// faces at every geometry update, while the others keep the tolerance; cells near the
+    /// tip edges that moved are recomputed (`hydrofrac_lbm::Lattice::update_objects`), the
+    /// wall velocities everywhere refreshed. The tip's cells then open and close when their
+    /// faces do, not at the next full update. 0: no zone (the whole polygon waits for the
+    /// tolerance).
+    pub tip_zone: f64,
 }
 
 impl LatticeConfig {
@@ -301,6 +310,7 @@ impl LatticeConfig {
             conserve_closed_mass: false,
             min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
             geometry_tolerance: 0.0,
+            tip_zone: 0.0,
         }
     }
 
@@ -454,6 +464,13 @@ impl LatticeConfig {
                 field: "geometry_tolerance",
                 value: self.geometry_tolerance,
                 reason: "must lie in [0, 0.5] cells",
+            });
+        }
+        if !(self.tip_zone >= 0.0 && self.tip_zone.is_finite()) {
+            return Err(LatticeError::Config {
+                field: "tip_zone",
+                value: self.tip_zone,
+                reason: "must be finite and >= 0 cells",
             });
         }
         let excursion = self
@@ -667,6 +684,8 @@ pub struct LatticeFluid {
     last_full: Option<FullShape>,
     /// geometry updates: (full, velocity only)
     updates: (u64, u64),
+    /// geometry updates of the tip zone alone ([`LatticeConfig::tip_zone`])
+    tip_updates: u64,
 }
 
 /// Vertices of the two face polygons at a full geometry update (lattice units) and their first
@@ -747,6 +766,7 @@ impl LatticeFluid {
             source: None,
             last_full: None,
             updates: (0, 0),
+            tip_updates: 0,
         })
     }
     /// The unit conversion.
@@ -822,6 +842,69 @@ impl LatticeFluid {
     /// Geometry updates so far: (full, velocity only; see [`LatticeConfig::geometry_tolerance`]).
     pub fn geometry_updates(&self) -> (u64, u64) {
         self.updates
+    }
+
+    /// Geometry updates that moved only the tip zone's vertices
+    /// ([`LatticeConfig::tip_zone`]); not counted in [`Self::geometry_updates`].
+    pub fn tip_updates(&self) -> u64 {
+        self.tip_updates
+    }
+
+    /// With a tip zone ([`LatticeConfig::tip_zone`] > 0), the two polygons to hand the lattice
+    /// when every face vertex outside the zone lies within the tolerance of where the lattice
+    /// holds it (max norm): those keep the lattice's positions, the others take `up`'s and
+    /// `lo`'s, and all vertices the new velocities. `None` (a full update is due) when a
+    /// vertex outside the zone moved more, the vertex counts or face edges changed, or there
+    /// is no zone.
+    fn hold_outside_tip_zone(
+        &self,
+        up: &SolidObject,
+        lo: &SolidObject,
+    ) -> Result<Option<[SolidObject; 2]>, LatticeError> {
+        let (tol, zone) = (self.cfg.geometry_tolerance, self.cfg.tip_zone);
+        let Some((_, offsets)) = self.last_full.as_ref().filter(|_| tol > 0.0 && zone > 0.0) else {
+            return Ok(None);
+        };
+        if *offsets != self.offsets {
+            return Ok(None);
+        }
+        let m = self.stations;
+        let held = self.lattice().objects();
+        let mut out = Vec::with_capacity(2);
+        for ((now, then), &off) in [up, lo].into_iter().zip(held).zip(&self.offsets) {
+            let (vn, vt) = (now.vertices(), then.vertices());
+            if vn.len() != vt.len() || m < 2 || off + m > vn.len() {
+                return Ok(None);
+            }
+            // station k is vertex off + k (`off` the first face edge, from station 0)
+            let (s0, s1) = (vn[off], vn[off + m - 1]);
+            let mut vs = vn.to_vec();
+            for k in 0..m {
+                let i = off + k;
+                let p = vn[i];
+                if norm(sub(p, s0)) <= zone || norm(sub(p, s1)) <= zone {
+                    continue;
+                }
+                let q = vt[i];
+                if (p[0] - q[0]).abs() > tol || (p[1] - q[1]).abs() > tol {
+                    return Ok(None);
+                }
+                vs[i] = q;
+            }
+            let obj = SolidObject::new(vs, now.velocities().to_vec()).map_err(|e| match e {
+                LbmError::Geometry { reason, .. } => LatticeError::Faces {
+                    crack: self.crack,
+                    reason,
+                },
+                e => e.into(),
+            })?;
+            out.push(obj);
+        }
+        let [a, b]: [SolidObject; 2] = out.try_into().map_err(|_| LatticeError::Faces {
+            crack: self.crack,
+            reason: "two face polygons expected",
+        })?;
+        Ok(Some([a, b]))
     }
 
     /// Counts a full geometry update to the face polygons `up`, `lo` and, with a tolerance,
@@ -1180,6 +1263,14 @@ impl FluidModel for LatticeFluid {
             self.faces = Some(c);
             self.check_limits()?;
             self.evaluate_forces()?;
+        } else if let Some([hu, hl]) = self.hold_outside_tip_zone(&up, &lo)? {
+            // the faces outside the tip zone moved less than the tolerance: the tip zone's
+            // vertices move, the rest keep their cells; new wall velocities everywhere
+            let upd = self.lat_mut().update_objects(vec![(0, hu), (1, hl)])?;
+            self.created += upd.mass_created;
+            self.lost += upd.mass_lost;
+            self.tip_updates += 1;
+            self.faces = Some(c);
         } else if self.within_tolerance(&up, &lo) {
             // the faces moved less than the tolerance since the last full update: new wall
             // velocities only (same stations, so the segment forces still fit)

@@ -329,6 +329,85 @@ fn geometry_tolerance_holds_the_opening_slot_balance_with_few_full_updates() {
 }
 
 #[test]
+fn tip_zone_follows_the_faces_near_the_ends_and_holds_the_rest() {
+    // The opening slot of the tests above with the 0.05-cell tolerance and a 5-cell tip zone:
+    // the end stations and their neighbours (the tops of the vertical end walls, 3.0 → 4.5
+    // cells from the ends) follow the faces at every update, the interior ones (5.3 → 6.3
+    // cells away) wait for the tolerance. References: the lattice's polygons against the true faces after the
+    // last update, and the same volume balance (the 0.5 %) and pressure constancy
+    // (2 % of the closed-slot rise) as the exact run.
+    let (len, h0, v): (f64, f64, f64) = (9.6e-3, 0.6e-3, 5e-3);
+    let n = (len / 0.4e-3).round() as usize;
+    let start = [0.8e-3, 1.03e-3];
+    let q = 2.0 * v * len;
+    let mut cfg = config(Region {
+        origin: [0.0, 0.0],
+        size: [len + 1.6e-3, 2.1e-3],
+    });
+    cfg.expected_max_speed = q / (2.0 * h0);
+    cfg.geometry_tolerance = 0.05;
+    cfg.tip_zone = 5.0;
+    let mut f = LatticeFluid::new(cfg).unwrap();
+    let steps = 3000;
+    let faces = |k: usize| rect_slot(start, len, h0 + 2.0 * v * k as f64 * DT, n, v);
+    let (mut p_half, mut v_half) = (0.0, 0.0);
+    for k in 0..steps {
+        let b = faces(k + 1);
+        f.update_geometry(&b, &step0()).unwrap();
+        f.advance(DT, q).unwrap();
+        if k + 1 == steps / 2 {
+            p_half = f.mean_pressure();
+            v_half = crack_area(&b.cracks[0]);
+        }
+    }
+    let (full, velocity_only) = f.geometry_updates();
+    let tip = f.tip_updates();
+    // every update after the first moved the tip zone; few moved everything
+    assert_eq!(velocity_only, 0);
+    assert_eq!(full + tip, steps as u64);
+    assert!(full * 50 < steps as u64, "{full} full, {tip} tip");
+    // the upper polygon holds stations 1 and n − 1 where the faces are now, an interior
+    // station within the tolerance of it but not on it
+    let held = f.lattice().objects()[0].vertices();
+    let on = |p: [f64; 2]| {
+        let l = f.to_lattice(p);
+        held.iter()
+            .any(|q| (q[0] - l[0]).abs() < 1e-12 && (q[1] - l[1]).abs() < 1e-12)
+    };
+    let b = faces(steps);
+    let up = &b.cracks[0].upper;
+    assert!(on(up.positions[1]) && on(up.positions[n - 1]));
+    let mid = f.to_lattice(up.positions[n / 2]);
+    let near = held
+        .iter()
+        .map(|q| (q[0] - mid[0]).abs().max((q[1] - mid[1]).abs()))
+        .fold(f64::INFINITY, f64::min);
+    assert!(near > 0.0 && near <= 0.05, "{near}");
+    // the balance and the pressure as the exact run's
+    let bal = f.balance();
+    let r = bal.residual() / bal.injected;
+    let k_bulk = RHO * (DX / DT).powi(2) / 3.0;
+    let rise = k_bulk * q * (steps / 2) as f64 * DT / v_half;
+    let p_end = f.mean_pressure();
+    println!("tip zone 5 cells: residual {r:.3e}, {full} full and {tip} tip updates");
+    assert!(r.abs() < 5e-3);
+    assert!((p_end - p_half).abs() < 0.02 * rise);
+    // a negative zone is refused up front, naming the field
+    let mut c = config(Region {
+        origin: [0.0, 0.0],
+        size: [8e-3, 2e-3],
+    });
+    c.tip_zone = -1.0;
+    assert!(matches!(
+        LatticeFluid::new(c),
+        Err(LatticeError::Config {
+            field: "tip_zone",
+            ..
+        })
+    ));
+}
+
+#[test]
 fn tip_chamfers_with_velocity_gradients_cost_two_percent_of_the_swept_volume() {
     // The same with 45° end chamfers over 4 cells whose node velocities fall from v to 0 at
     // the tips. The lattice sweeps more than the geometry (measured +2.1 % of the injected

@@ -844,7 +844,9 @@ impl<T: Real> Lattice<T> {
 
     /// Moves object `k` to a new shape (same vertex count or not) and recomputes the solid
     /// fractions only for cells within 2 cells of the bounding boxes of its edges that moved
-    /// (all edges when the vertex count changes). Cells that become fully solid hand their
+    /// (all edges when the vertex count changes); elsewhere the solid velocities are
+    /// re-evaluated in place (as [`Self::update_object_velocities`]; with the sub-grid gap
+    /// closure on, an edge whose end velocities changed counts as moved). Cells that become fully solid hand their
     /// fluid to their active neighbours; cells that open are initialised at the mean pressure
     /// of their active neighbours and the solid velocity. Valid while far-field cells do not
     /// change side (moves below ~1 cell per call). See [`Self::update_objects`] to move
@@ -883,9 +885,16 @@ impl<T: Real> Lattice<T> {
         }
         obj.set_velocities(velocities)
             .map_err(|_| err("one finite velocity per vertex is required"))?;
+        self.refresh_velocities(k);
+        Ok(())
+    }
+
+    /// Re-evaluates the solid velocity of every share and bounce-back link of object `k` at
+    /// the boundary point it was taken at (`SolidShare::t`, the link's crossing point), in the
+    /// cell shares and in their copies in the row plans alike.
+    fn refresh_velocities(&mut self, k: usize) {
         let obj = &self.objects[k];
         let ko = k as u32;
-        // the cell shares and their copies in the row plans alike
         let refresh = |sh: &mut [SolidShare]| {
             for s in sh.iter_mut().filter(|s| s.object == ko) {
                 s.v = obj.velocity_on_edge(s.edge as usize, s.t);
@@ -900,7 +909,6 @@ impl<T: Real> Lattice<T> {
                 l.v = obj.velocity_on_edge(l.at.0 as usize, l.at.1);
             }
         }
-        Ok(())
     }
 
     /// Moves several objects at once: like [`Self::update_object`] for each, but the cells
@@ -936,20 +944,27 @@ impl<T: Real> Lattice<T> {
                 }
             }
         };
+        // without the gap closure the velocities of cells near edges that kept their end
+        // points are refreshed in place below (`refresh_velocities`: the same values a
+        // recompute gives them); with it their drag was calibrated on the old velocities, so
+        // a changed velocity makes the edge count as moved
+        let in_place = self.cfg.gap_closure.is_none();
+        let mut moved = Vec::with_capacity(moves.len());
         for (k, obj) in moves {
             let old = &self.objects[k];
             let same_n = old.edge_count() == obj.edge_count();
             for o in [old, &obj] {
                 for e in 0..o.edge_count() {
-                    // an edge whose end points and end velocities did not change leaves the
-                    // solid fraction and velocity of every cell near it unchanged
+                    // an edge whose end points (and, with the gap closure, end velocities) did
+                    // not change leaves the solid fraction of every cell near it unchanged
                     if same_n && {
                         let n = o.edge_count();
                         let (i, j) = (e, (e + 1) % n);
                         old.vertices()[i] == obj.vertices()[i]
                             && old.vertices()[j] == obj.vertices()[j]
-                            && old.velocities()[i] == obj.velocities()[i]
-                            && old.velocities()[j] == obj.velocities()[j]
+                            && (in_place
+                                || (old.velocities()[i] == obj.velocities()[i]
+                                    && old.velocities()[j] == obj.velocities()[j]))
                     } {
                         continue;
                     }
@@ -962,10 +977,18 @@ impl<T: Real> Lattice<T> {
             ef.clear();
             ef.resize(obj.edge_count(), [0.0; 2]);
             self.objects[k] = obj;
+            moved.push(k);
         }
         cells.sort_unstable();
         let upd = self.recompute_cells(&cells, false);
         self.mark = mark;
+        if in_place {
+            moved.sort_unstable();
+            moved.dedup();
+            for k in moved {
+                self.refresh_velocities(k);
+            }
+        }
         Ok(upd)
     }
 

@@ -179,41 +179,44 @@ fn incremental_geometry_update_equals_full_rebuild() {
     }
 }
 
+/// A slot between two faces whose vertex velocities vary along them (a wall velocity
+/// gradient, scaled by `s`), the lower face's second vertex raised by `lift` cells.
+fn slot_faces(s: f64, lift: f64) -> [SolidObject; 2] {
+    let lower = vec![
+        [-1.0, 3.3],
+        [9.0, 3.7 + lift],
+        [17.0, 4.4],
+        [25.0, 4.1],
+        [25.0, -1.0],
+        [-1.0, -1.0],
+    ];
+    let upper = vec![
+        [-1.0, 12.2],
+        [-1.0, 17.0],
+        [25.0, 17.0],
+        [25.0, 11.6],
+        [16.0, 11.9],
+        [8.0, 12.4],
+    ];
+    let vel = |pts: &[[f64; 2]], sign: f64| -> Vec<[f64; 2]> {
+        pts.iter()
+            .map(|p| [1e-3 * s * p[1], sign * s * 1e-3 * (1.0 + 0.1 * p[0])])
+            .collect()
+    };
+    let (vl, vu) = (vel(&lower, -1.0), vel(&upper, 1.0));
+    [
+        SolidObject::new(lower, vl).unwrap(),
+        SolidObject::new(upper, vu).unwrap(),
+    ]
+}
+
 /// A velocity-only update re-evaluates every wall velocity where the last geometry update took
 /// it: the lattice is then the same, bit for bit, as after a full update with a shape that
 /// differs only in its velocities (the cells, shares and row plans of the full update), and it
 /// keeps being the same over further steps.
 #[test]
 fn velocity_only_update_equals_full_update_with_the_same_shape() {
-    // a slot between two faces whose vertex velocities vary along them (wall velocity gradient)
-    let faces = |s: f64| {
-        let lower = vec![
-            [-1.0, 3.3],
-            [9.0, 3.7],
-            [17.0, 4.4],
-            [25.0, 4.1],
-            [25.0, -1.0],
-            [-1.0, -1.0],
-        ];
-        let upper = vec![
-            [-1.0, 12.2],
-            [-1.0, 17.0],
-            [25.0, 17.0],
-            [25.0, 11.6],
-            [16.0, 11.9],
-            [8.0, 12.4],
-        ];
-        let vel = |pts: &[[f64; 2]], sign: f64| -> Vec<[f64; 2]> {
-            pts.iter()
-                .map(|p| [1e-3 * s * p[1], sign * s * 1e-3 * (1.0 + 0.1 * p[0])])
-                .collect()
-        };
-        let (vl, vu) = (vel(&lower, -1.0), vel(&upper, 1.0));
-        [
-            SolidObject::new(lower, vl).unwrap(),
-            SolidObject::new(upper, vu).unwrap(),
-        ]
-    };
+    let faces = |s: f64| slot_faces(s, 0.0);
     let mut lat: Lattice = Lattice::new(Config::new(24, 16, 0.8)).unwrap();
     let [l0, u0] = faces(1.0);
     lat.set_objects(vec![l0, u0]).unwrap();
@@ -257,6 +260,57 @@ fn velocity_only_update_equals_full_update_with_the_same_shape() {
         fast.update_object_velocities(0, &[[f64::NAN, 0.0]; 6]),
         Err(LbmError::Geometry { object: 0, .. })
     ));
+}
+
+/// A geometry update that moves a few vertices and gives every vertex a new velocity
+/// recomputes the cells near the moved edges and re-evaluates the wall velocities elsewhere in
+/// place: the lattice is the same, bit for bit, as one whose every cell was recomputed from the
+/// new shapes (`set_objects`), and it keeps being the same over further steps.
+#[test]
+fn moving_some_vertices_equals_recomputing_every_cell() {
+    let faces = slot_faces;
+    let mut lat: Lattice = Lattice::new(Config::new(24, 16, 0.8)).unwrap();
+    lat.set_objects(faces(1.0, 0.0).to_vec()).unwrap();
+    lat.add_source(&[(12, 8)], 1e-3).unwrap();
+    for _ in 0..40 {
+        lat.step().unwrap();
+    }
+    let (mut part, mut whole) = (lat.clone(), lat.clone());
+    let [l1, u1] = faces(-2.5, 0.3);
+    let upd = part
+        .update_objects(vec![(0, l1.clone()), (1, u1.clone())])
+        .unwrap();
+    whole.set_objects(vec![l1, u1]).unwrap();
+    // only the lower face moved: fewer cells were recomputed than the grid holds
+    assert!(upd.cells_recomputed > 0 && upd.cells_recomputed < 24 * 16 / 2);
+    for y in 0..16 {
+        for x in 0..24 {
+            assert_eq!(
+                part.cell_kind(x, y),
+                whole.cell_kind(x, y),
+                "cell ({x}, {y})"
+            );
+            assert_eq!(part.shares(x, y), whole.shares(x, y), "cell ({x}, {y})");
+        }
+    }
+    // the upper face kept its place, yet its cells took the new wall velocities
+    let upper_cell = (0..24)
+        .flat_map(|x| (0..16).map(move |y| (x, y)))
+        .find(|&(x, y)| part.shares(x, y).iter().any(|s| s.object == 1))
+        .expect("a cell cut by the upper face");
+    let before = lat.shares(upper_cell.0, upper_cell.1)[0].v;
+    let after = part.shares(upper_cell.0, upper_cell.1)[0].v;
+    assert_ne!(before, after);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for _ in 0..40 {
+        part.step().unwrap();
+        whole.step().unwrap();
+    }
+    let (a, b) = (part.fields(), whole.fields());
+    assert_eq!(bits(&a.dp), bits(&b.dp));
+    assert_eq!(bits(&a.ux), bits(&b.ux));
+    assert_eq!(bits(&a.uy), bits(&b.uy));
+    assert_eq!(part.object_forces(), whole.object_forces());
 }
 
 /// Cells that close hand their fluid to active neighbours and keep none, in either population
