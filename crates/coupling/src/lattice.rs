@@ -18,7 +18,8 @@
 //!   face segments that moved (`update_objects`, both faces at once). With
 //!   [`LatticeConfig::geometry_tolerance`] > 0 even that waits until a face vertex has moved
 //!   more than the tolerance since the last full update; in between only the wall velocities
-//!   are refreshed (`update_object_velocities`).
+//!   are refreshed (`update_object_velocities`), or, with a [`LatticeConfig::tip_zone`], the
+//!   vertices near the crack ends follow the faces and the rest hold their place.
 //! * **wall velocities** are the face node velocities (lattice units); the frozen vertices
 //!   are at rest (they only bound fully solid cells).
 //!
