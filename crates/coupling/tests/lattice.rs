@@ -407,16 +407,78 @@ fn tip_zone_follows_the_faces_near_the_ends_and_holds_the_rest() {
     ));
 }
 
+/// A slot with pointed ends: `n` segments over `len` along x from `start`, half opening
+/// `profile(ξ)·h` (ξ ∈ [0, 1], profile 0 at both ends, which are shared nodes) opening at
+/// `profile(ξ)·v` per face.
+fn pointed_slot(
+    start: [f64; 2],
+    len: f64,
+    n: usize,
+    profile: &dyn Fn(f64) -> f64,
+    h: f64,
+    v: f64,
+) -> SolidBoundary {
+    let mut b = slot(start, len, 0.0, n, 0.0, 0.0);
+    let c = &mut b.cracks[0];
+    for (s, f) in [(1.0, &mut c.upper), (-1.0, &mut c.lower)] {
+        for k in 0..=n {
+            let g = profile(k as f64 / n as f64);
+            f.positions[k][1] = start[1] + s * g * h;
+            f.velocities[k] = [0.0, s * g * v];
+        }
+    }
+    b
+}
+
 #[test]
-fn tip_chamfers_with_velocity_gradients_cost_two_percent_of_the_swept_volume() {
-    // The same with 45° end chamfers over 4 cells whose node velocities fall from v to 0 at
-    // the tips. The lattice sweeps more than the geometry (measured +2.1 % of the injected
-    // volume) and the pressure drifts down. The links already take the wall velocity where
-    // they cross the boundary (which did not change this figure); the likely cause is the
-    // partial-cell solid velocity taken at the *nearest* boundary point, which on a steep face
-    // with a velocity gradient lies ~d·sin(angle) cells further towards the fast station
-    // (estimated 4 chamfers × 0.65 cell × v / (2v·60 cells) = 2.2 %). Pinned here at < 3 % as
-    // a known tip artefact of the lbm crate (not yet tested in isolation).
+fn pointed_slot_opening_keeps_the_volume_balance() {
+    // Slots 64 cells long with elliptic and KGD-like (near-tip (1 − ξ²)^(2/3)) faces, 3 cells
+    // half opening at the centre growing at 5e-4 cells per step, self-similar (node velocities
+    // ∝ the profile), the well injecting the geometric rate of area growth. Reference: the
+    // volume balance (injected = Δ area between the faces + lattice storage, the issue's
+    // 0.5 %). Until session 9 the links of the sliver cells at the pointed ends took the wall
+    // velocity at the boundary point nearest to the solid cell's centre and the lattice swept
+    // 0.90 % (ellipse) and 0.76 % (KGD profile) more than the faces; following the link's line
+    // to the boundary: 0.043 % and 0.037 % (measured), checked < 0.1 %.
+    let (len, n, h0, v): (f64, usize, f64, f64) = (6.4e-3, 32, 0.3e-3, 5e-3);
+    let start = [0.8e-3, 2.03e-3];
+    let ellipse = |xi: f64| (1.0 - (2.0 * xi - 1.0).powi(2)).max(0.0).sqrt();
+    let kgd = |xi: f64| (1.0 - (2.0 * xi - 1.0).powi(2)).max(0.0).powf(2.0 / 3.0);
+    for (name, profile) in [("ellipse", &ellipse as &dyn Fn(f64) -> f64), ("KGD", &kgd)] {
+        let mut cfg = config(Region {
+            origin: [0.0, 0.0],
+            size: [len + 1.6e-3, 4.1e-3],
+        });
+        cfg.conserve_opened_mass = true;
+        let mut f = LatticeFluid::new(cfg).unwrap();
+        let faces = |k: usize| pointed_slot(start, len, n, profile, h0 + v * k as f64 * DT, v);
+        for k in 0..3000 {
+            let (b, next) = (faces(k + 1), faces(k + 2));
+            let q = (crack_area(&next.cracks[0]) - crack_area(&b.cracks[0])) / DT;
+            f.update_geometry(&b, &step0()).unwrap();
+            f.advance(DT, q).unwrap();
+        }
+        let bal = f.balance();
+        let r = bal.residual() / bal.injected;
+        println!("{name} slot: residual {r:.3e}; {bal:?}");
+        assert_eq!(bal.created, 0.0);
+        assert!(r.abs() < 1e-3, "{name}: {r:e}");
+    }
+}
+
+#[test]
+fn tip_chamfers_with_velocity_gradients_cost_half_a_percent_of_the_swept_volume() {
+    // The same with 37° end chamfers over 4 cells whose node velocities fall from v to 0 at
+    // the tips. The lattice sweeps more than the geometry: +2.1 % of the injected volume
+    // until session 9, when the cause was found in the bounce-back links of sliver cells
+    // (partial cells whose centre lies inside the solid too): their link to the solid cell
+    // does not cross the boundary, and the wall velocity was taken at the boundary point
+    // nearest to the solid cell's centre — on a steep face with a velocity gradient a point
+    // towards the faster station (a column-by-column count of the links' mass flux put 80 %
+    // of the excess in the last 5 columns at each tip). The lbm crate now follows the link's
+    // line to the boundary; measured +0.53 %, pinned at < 1 % (the old figure fails it by
+    // 2 ×). What is left is not resolved here; a smooth pointed slot (elliptic ends,
+    // `pointed_slot_opening_keeps_the_volume_balance`) is within 0.05 %.
     let (bal, p_half, p_end, rise, _) = opening_run(false, 6.4e-3);
     let r = bal.residual() / bal.injected;
     println!(
@@ -424,7 +486,7 @@ fn tip_chamfers_with_velocity_gradients_cost_two_percent_of_the_swept_volume() {
         p_half - SIGMA0,
         p_end - SIGMA0
     );
-    assert!(r.abs() < 3e-2);
+    assert!(r.abs() < 1e-2);
 }
 
 #[test]

@@ -217,6 +217,10 @@ struct Link {
 }
 
 const SIDE_TARGET: u32 = 0x8000_0000;
+
+/// How far beyond its mid-point (in link lengths) the line of a bounce-back link is followed
+/// to the boundary when the link itself does not cross it ([`Lattice::line_crossing`]).
+const LINE_REACH: f64 = 2.5;
 const NO_TARGET: u32 = u32::MAX;
 const BOUNCE: usize = usize::MAX;
 const UNKNOWN: usize = usize::MAX - 1;
@@ -787,6 +791,39 @@ impl<T: Real> Lattice<T> {
         c0: usize,
         c1: usize,
     ) -> Option<(usize, f64)> {
+        self.crossing_by(o, f, p, c0, c1, |s| (0.0..=1.0).contains(&s).then_some(s))
+    }
+
+    /// Crossing of the line through `f` and `p` with the boundary of object `o` nearest to
+    /// the segment's mid-point, within [`LINE_REACH`] link lengths of it (edge, parameter t on
+    /// the edge); edges searched in columns `c0..=c1`; ties to the lowest edge index. `None`
+    /// when the line meets no edge that near.
+    fn line_crossing(
+        &self,
+        o: usize,
+        f: [f64; 2],
+        p: [f64; 2],
+        c0: usize,
+        c1: usize,
+    ) -> Option<(usize, f64)> {
+        self.crossing_by(o, f, p, c0, c1, |s| {
+            let d = (s - 0.5).abs();
+            (d <= LINE_REACH).then_some(d)
+        })
+    }
+
+    /// The crossing f + s·(p − f) of the edges of object `o` in columns `c0..=c1` with the
+    /// smallest `rank(s)` (`None`: not a candidate), ties to the lowest edge index: (edge,
+    /// parameter t on the edge).
+    fn crossing_by(
+        &self,
+        o: usize,
+        f: [f64; 2],
+        p: [f64; 2],
+        c0: usize,
+        c1: usize,
+        rank: impl Fn(f64) -> Option<f64>,
+    ) -> Option<(usize, f64)> {
         let obj = &self.objects[o];
         let cols = &self.col_edges[o];
         let (dx, dy) = (p[0] - f[0], p[1] - f[1]);
@@ -804,11 +841,14 @@ impl<T: Real> Lattice<T> {
                 // f + s·d = a + t·e
                 let s = (wx * ey - wy * ex) / den;
                 let t = (wx * dy - wy * dx) / den;
-                if !(0.0..=1.0).contains(&s) || !(0.0..=1.0).contains(&t) {
+                if !(0.0..=1.0).contains(&t) {
                     continue;
                 }
-                if best.is_none_or(|bb| s < bb.2 || (s == bb.2 && k < bb.0)) {
-                    best = Some((k, t, s));
+                let Some(r) = rank(s) else {
+                    continue;
+                };
+                if best.is_none_or(|bb| r < bb.2 || (r == bb.2 && k < bb.0)) {
+                    best = Some((k, t, r));
                 }
             }
         }
@@ -1569,16 +1609,18 @@ impl<T: Real> Lattice<T> {
                         // link that wraps a periodic side keeps the nearest-point velocity
                         let wrapped = out_x.is_some() || out_y.is_some();
                         let f = [x as f64 + 0.5, y as f64 + 0.5];
+                        // a link of a sliver cell (its centre inside the solid too) does not
+                        // cross the boundary: then the wall velocity where the link's line
+                        // meets it (the nearest point to the solid centre lies towards the
+                        // faster part of a steep face: the links' mass flux exceeded the
+                        // boundary's by ≈ 1 % of the swept volume at pointed crack tips)
+                        let (c0, c1) = (x.min(sx as usize), x.max(sx as usize));
                         let cross = if wrapped {
                             None
                         } else {
-                            self.link_crossing(
-                                own as usize,
-                                f,
-                                p,
-                                x.min(sx as usize),
-                                x.max(sx as usize),
-                            )
+                            self.link_crossing(own as usize, f, p, c0, c1).or_else(|| {
+                                self.line_crossing(own as usize, f, p, c0.saturating_sub(2), c1 + 2)
+                            })
                         };
                         let (ke, te) = cross.unwrap_or((edge, t));
                         (
