@@ -769,11 +769,11 @@ fn assert_lattice_follows_references_with_dry_rock(
 /// The README's main job (`scenes/scene_a_lattice_fast.toml`: scene A with the lattice, its
 /// geometry updated once a face vertex has moved 0.002 cells, except within 8 cells of the tips
 /// where it follows the faces at every step) against issue 9's criterion, as
-/// `scene_a_lattice_follows_the_lubrication_run`. Measured (session 9, 151 s): ℓ +2.9 … +7.8 %
-/// (within 5 % at 8 of 12 outputs, from 2 s on), w(0) −1.8 … −2.6 %, p(0) −3.9 … +1.0 % of the
-/// universal solution; ℓ −0.6 … +0.2 %, w(0) −0.5 … −0.9 % of the lubrication run. Without the
-/// tip zone (session 8, 115 s) ℓ was +4.8 … +8.5 % (2 of 12): the tip's cells opened at full
-/// geometry updates only.
+/// `scene_a_lattice_follows_the_lubrication_run`. Measured (session 9, with the line-crossing
+/// velocity of sliver cells' links): ℓ +2.4 … +7.7 % (within 5 % at 9 of 12 outputs, from
+/// 1.75 s on), w(0) −1.8 … −2.7 %, p(0) −6.3 … +1.1 % of the universal solution; ℓ −1.3 … −0.0 %,
+/// w(0) −0.5 … −1.0 % of the lubrication run. Without the tip zone (session 8, 115 s) ℓ was
+/// +4.8 … +8.5 % (2 of 12): the tip's cells opened at full geometry updates only.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),

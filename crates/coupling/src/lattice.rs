@@ -1272,6 +1272,11 @@ impl FluidModel for LatticeFluid {
             self.lost += upd.mass_lost;
             self.tip_updates += 1;
             self.faces = Some(c);
+            // as after a full update: forces on the faces now on the lattice
+            let nseg = self.stations.saturating_sub(1);
+            if self.seg_forces.iter().any(|f| f.len() != nseg) {
+                self.evaluate_forces()?;
+            }
         } else if self.within_tolerance(&up, &lo) {
             // the faces moved less than the tolerance since the last full update: new wall
             // velocities only (same stations, so the segment forces still fit)

@@ -212,18 +212,18 @@ struct Link {
     target: u32,
     edge: u32,
     /// Edge and parameter of the target object where `v` is taken (the link's crossing point,
-    /// else the nearest point); unused for side walls.
+    /// else where its line meets the boundary, else the nearest point); unused for side walls.
     at: (u32, f64),
 }
 
 const SIDE_TARGET: u32 = 0x8000_0000;
+const NO_TARGET: u32 = u32::MAX;
+const BOUNCE: usize = usize::MAX;
+const UNKNOWN: usize = usize::MAX - 1;
 
 /// How far beyond its mid-point (in link lengths) the line of a bounce-back link is followed
 /// to the boundary when the link itself does not cross it ([`Lattice::line_crossing`]).
 const LINE_REACH: f64 = 2.5;
-const NO_TARGET: u32 = u32::MAX;
-const BOUNCE: usize = usize::MAX;
-const UNKNOWN: usize = usize::MAX - 1;
 pub(crate) const NONE: u32 = u32::MAX;
 
 /// Default of [`Lattice::set_min_cells_per_task`].
@@ -886,10 +886,10 @@ impl<T: Real> Lattice<T> {
     /// fractions only for cells within 2 cells of the bounding boxes of its edges that moved
     /// (all edges when the vertex count changes); elsewhere the solid velocities are
     /// re-evaluated in place (as [`Self::update_object_velocities`]; with the sub-grid gap
-    /// closure on, an edge whose end velocities changed counts as moved). Cells that become fully solid hand their
-    /// fluid to their active neighbours; cells that open are initialised at the mean pressure
-    /// of their active neighbours and the solid velocity. Valid while far-field cells do not
-    /// change side (moves below ~1 cell per call). See [`Self::update_objects`] to move
+    /// closure on, an edge whose end velocities changed counts as moved). Cells that become
+    /// fully solid hand their fluid to their active neighbours; cells that open are
+    /// initialised at the mean pressure of their active neighbours and the solid velocity.
+    /// Valid while far-field cells do not change side (moves below ~1 cell per call). See [`Self::update_objects`] to move
     /// several objects at once (one plan rebuild).
     pub fn update_object(
         &mut self,
