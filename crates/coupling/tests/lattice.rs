@@ -333,9 +333,9 @@ fn tip_zone_follows_the_faces_near_the_ends_and_holds_the_rest() {
     // The opening slot of the tests above with the 0.05-cell tolerance and a 5-cell tip zone:
     // the end stations and their neighbours (the tops of the vertical end walls, 3.0 → 4.5
     // cells from the ends) follow the faces at every update, the interior ones (5.3 → 6.3
-    // cells away) wait for the tolerance. References: the lattice's polygons against the true faces after the
-    // last update, and the same volume balance (the 0.5 %) and pressure constancy
-    // (2 % of the closed-slot rise) as the exact run.
+    // cells away) wait for the tolerance. References: the lattice's polygons against the true
+    // faces after the last update, and the same volume balance (the 0.5 %) and
+    // pressure constancy (2 % of the closed-slot rise) as the exact run.
     let (len, h0, v): (f64, f64, f64) = (9.6e-3, 0.6e-3, 5e-3);
     let n = (len / 0.4e-3).round() as usize;
     let start = [0.8e-3, 1.03e-3];
