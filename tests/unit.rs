@@ -149,43 +149,31 @@ fn bad_scene_values_name_their_key() {
         Err(SceneError::Toml { message }) => assert!(message.contains("gradding"), "{message}"),
         other => panic!("expected a TOML error, got {other:?}"),
     }
-    // the lattice's geometry tolerance lies in [0, 0.5] cells
+    // the lattice's geometry tolerance lies in [0, 0.5] cells, its tip zone is a finite
+    // length >= 0 cells: a valid value is read back, a bad one is a typed error naming the key
     let lattice = include_str!("../scenes/scene_a_lattice.toml");
-    for (tol, ok) in [("0.002", true), ("0.7", false), ("-0.1", false)] {
+    for (name, value, ok) in [
+        ("geometry_tolerance", "0.002", true),
+        ("geometry_tolerance", "0.7", false),
+        ("geometry_tolerance", "-0.1", false),
+        ("tip_zone", "8.0", true),
+        ("tip_zone", "-1.0", false),
+        ("tip_zone", "inf", false),
+    ] {
         let t = lattice.replace(
             "lattice_steps_per_fem_step = 2",
-            &format!("lattice_steps_per_fem_step = 2\ngeometry_tolerance = {tol}"),
+            &format!("lattice_steps_per_fem_step = 2\n{name} = {value}"),
         );
         let r = SceneSpec::from_toml_str(&t);
+        let field = |s: &SceneSpec| match name {
+            "tip_zone" => s.lattice.tip_zone,
+            _ => s.lattice.geometry_tolerance,
+        };
         match (ok, &r) {
-            (true, Ok(s)) => assert_eq!(s.lattice.geometry_tolerance, tol.parse::<f64>().unwrap()),
-            (
-                false,
-                Err(SceneError::Parameter {
-                    key: "lattice.geometry_tolerance",
-                    ..
-                }),
-            ) => {}
-            _ => panic!("tolerance {tol}: {r:?}"),
-        }
-    }
-    // its tip zone is a finite length >= 0 cells
-    for (zone, ok) in [("8.0", true), ("-1.0", false), ("inf", false)] {
-        let t = lattice.replace(
-            "lattice_steps_per_fem_step = 2",
-            &format!("lattice_steps_per_fem_step = 2\ntip_zone = {zone}"),
-        );
-        let r = SceneSpec::from_toml_str(&t);
-        match (ok, &r) {
-            (true, Ok(s)) => assert_eq!(s.lattice.tip_zone, 8.0),
-            (
-                false,
-                Err(SceneError::Parameter {
-                    key: "lattice.tip_zone",
-                    ..
-                }),
-            ) => {}
-            _ => panic!("tip zone {zone}: {r:?}"),
+            (true, Ok(s)) => assert_eq!(field(s), value.parse::<f64>().unwrap()),
+            (false, Err(SceneError::Parameter { key, .. }))
+                if *key == format!("lattice.{name}") => {}
+            _ => panic!("{name} = {value}: {r:?}"),
         }
     }
 }

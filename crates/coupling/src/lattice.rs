@@ -870,9 +870,11 @@ impl LatticeFluid {
             return Ok(None);
         }
         let m = self.stations;
-        let held = self.lattice().objects();
-        let mut out = Vec::with_capacity(2);
-        for ((now, then), &off) in [up, lo].into_iter().zip(held).zip(&self.offsets) {
+        let [held_up, held_lo] = self.lattice().objects() else {
+            return Ok(None);
+        };
+        // one face: `None` when a vertex outside the zone moved more than the tolerance
+        let hold = |now: &SolidObject, then: &SolidObject, off: usize| {
             let (vn, vt) = (now.vertices(), then.vertices());
             if vn.len() != vt.len() || m < 2 || off + m > vn.len() {
                 return Ok(None);
@@ -880,32 +882,25 @@ impl LatticeFluid {
             // station k is vertex off + k (`off` the first face edge, from station 0)
             let (s0, s1) = (vn[off], vn[off + m - 1]);
             let mut vs = vn.to_vec();
-            for k in 0..m {
-                let i = off + k;
-                let p = vn[i];
+            for i in off..off + m {
+                let (p, q) = (vn[i], vt[i]);
                 if norm(sub(p, s0)) <= zone || norm(sub(p, s1)) <= zone {
                     continue;
                 }
-                let q = vt[i];
                 if (p[0] - q[0]).abs() > tol || (p[1] - q[1]).abs() > tol {
                     return Ok(None);
                 }
                 vs[i] = q;
             }
-            let obj = SolidObject::new(vs, now.velocities().to_vec()).map_err(|e| match e {
-                LbmError::Geometry { reason, .. } => LatticeError::Faces {
-                    crack: self.crack,
-                    reason,
-                },
-                e => e.into(),
-            })?;
-            out.push(obj);
-        }
-        let [a, b]: [SolidObject; 2] = out.try_into().map_err(|_| LatticeError::Faces {
-            crack: self.crack,
-            reason: "two face polygons expected",
-        })?;
-        Ok(Some([a, b]))
+            self.face_object(vs, now.velocities().to_vec()).map(Some)
+        };
+        let (Some(hu), Some(hl)) = (
+            hold(up, held_up, self.offsets[0])?,
+            hold(lo, held_lo, self.offsets[1])?,
+        ) else {
+            return Ok(None);
+        };
+        Ok(Some([hu, hl]))
     }
 
     /// Counts a full geometry update to the face polygons `up`, `lo` and, with a tolerance,
@@ -1043,15 +1038,24 @@ impl LatticeFluid {
         vel.push([0.0; 2]);
         vs.push(add_s(fr.a, fr.n, s));
         vel.push([0.0; 2]);
-        let obj = SolidObject::new(vs, vel).map_err(|e| match e {
+        let obj = self.face_object(vs, vel)?;
+        // edge `off` joins the vertex before station 0 to station 0; face segment k is edge off+1+k
+        Ok((obj, off + 1))
+    }
+
+    /// A face polygon (lattice units) as a lattice object; its geometry errors name the crack.
+    fn face_object(
+        &self,
+        vertices: Vec<[f64; 2]>,
+        velocities: Vec<[f64; 2]>,
+    ) -> Result<SolidObject, LatticeError> {
+        SolidObject::new(vertices, velocities).map_err(|e| match e {
             LbmError::Geometry { reason, .. } => LatticeError::Faces {
                 crack: self.crack,
                 reason,
             },
             e => e.into(),
-        })?;
-        // edge `off` joins the vertex before station 0 to station 0; face segment k is edge off+1+k
-        Ok((obj, off + 1))
+        })
     }
 
     fn select_crack(b: &SolidBoundary) -> Result<(usize, &CrackFaces), LatticeError> {
@@ -1264,30 +1268,26 @@ impl FluidModel for LatticeFluid {
             self.faces = Some(c);
             self.check_limits()?;
             self.evaluate_forces()?;
-        } else if let Some([hu, hl]) = self.hold_outside_tip_zone(&up, &lo)? {
-            // the faces outside the tip zone moved less than the tolerance: the tip zone's
-            // vertices move, the rest keep their cells; new wall velocities everywhere
-            let upd = self.lat_mut().update_objects(vec![(0, hu), (1, hl)])?;
-            self.created += upd.mass_created;
-            self.lost += upd.mass_lost;
-            self.tip_updates += 1;
-            self.faces = Some(c);
-            // as after a full update: forces on the faces now on the lattice
-            let nseg = self.stations.saturating_sub(1);
-            if self.seg_forces.iter().any(|f| f.len() != nseg) {
-                self.evaluate_forces()?;
-            }
-        } else if self.within_tolerance(&up, &lo) {
-            // the faces moved less than the tolerance since the last full update: new wall
-            // velocities only (same stations, so the segment forces still fit)
-            let lat = self.lat_mut();
-            lat.update_object_velocities(0, up.velocities())?;
-            lat.update_object_velocities(1, lo.velocities())?;
-            self.updates.1 += 1;
-            self.faces = Some(c);
         } else {
-            self.record_full_update(&up, &lo);
-            let upd = self.lat_mut().update_objects(vec![(0, up), (1, lo)])?;
+            let [mu, ml] = if let Some([hu, hl]) = self.hold_outside_tip_zone(&up, &lo)? {
+                // the faces outside the tip zone moved less than the tolerance: the tip zone's
+                // vertices move, the rest keep their cells; new wall velocities everywhere
+                self.tip_updates += 1;
+                [hu, hl]
+            } else if self.within_tolerance(&up, &lo) {
+                // the faces moved less than the tolerance since the last full update: new wall
+                // velocities only (same stations, so the segment forces still fit)
+                let lat = self.lat_mut();
+                lat.update_object_velocities(0, up.velocities())?;
+                lat.update_object_velocities(1, lo.velocities())?;
+                self.updates.1 += 1;
+                self.faces = Some(c);
+                return Ok(());
+            } else {
+                self.record_full_update(&up, &lo);
+                [up, lo]
+            };
+            let upd = self.lat_mut().update_objects(vec![(0, mu), (1, ml)])?;
             self.created += upd.mass_created;
             self.lost += upd.mass_lost;
             self.faces = Some(c);

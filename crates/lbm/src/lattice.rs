@@ -222,8 +222,20 @@ const BOUNCE: usize = usize::MAX;
 const UNKNOWN: usize = usize::MAX - 1;
 
 /// How far beyond its mid-point (in link lengths) the line of a bounce-back link is followed
-/// to the boundary when the link itself does not cross it ([`Lattice::line_crossing`]).
+/// to the boundary when the link itself does not cross it ([`near_link_mid`]).
 const LINE_REACH: f64 = 2.5;
+
+/// Rank of a crossing at s along a link f → p (s ∈ [0, 1]: on the link), nearest to f first.
+fn on_link(s: f64) -> Option<f64> {
+    (0.0..=1.0).contains(&s).then_some(s)
+}
+
+/// Rank of a crossing at s on the line of a link f → p, within [`LINE_REACH`] link lengths of
+/// its mid-point, nearest to the mid-point first.
+fn near_link_mid(s: f64) -> Option<f64> {
+    let d = (s - 0.5).abs();
+    (d <= LINE_REACH).then_some(d)
+}
 pub(crate) const NONE: u32 = u32::MAX;
 
 /// Default of [`Lattice::set_min_cells_per_task`].
@@ -780,42 +792,11 @@ impl<T: Real> Lattice<T> {
         r.map(|(k, t, _)| (k, t)).unwrap_or((0, 0.0))
     }
 
-    /// Crossing of the segment f → p with the boundary of object `o` nearest to `f`
-    /// (edge, parameter t on the edge); edges searched in columns `c0..=c1`; ties to the
-    /// lowest edge index. `None` when no edge crosses.
+    /// The crossing f + s·(p − f) with the boundary of object `o` of smallest `rank(s)`
+    /// ([`on_link`]: the segment f → p, nearest to `f`; [`near_link_mid`]: its line, nearest to
+    /// the mid-point; `None`: not a candidate), ties to the lowest edge index: (edge, parameter
+    /// t on the edge); edges searched in columns `c0..=c1`. `None` when no edge qualifies.
     fn link_crossing(
-        &self,
-        o: usize,
-        f: [f64; 2],
-        p: [f64; 2],
-        c0: usize,
-        c1: usize,
-    ) -> Option<(usize, f64)> {
-        self.crossing_by(o, f, p, c0, c1, |s| (0.0..=1.0).contains(&s).then_some(s))
-    }
-
-    /// Crossing of the line through `f` and `p` with the boundary of object `o` nearest to
-    /// the segment's mid-point, within [`LINE_REACH`] link lengths of it (edge, parameter t on
-    /// the edge); edges searched in columns `c0..=c1`; ties to the lowest edge index. `None`
-    /// when the line meets no edge that near.
-    fn line_crossing(
-        &self,
-        o: usize,
-        f: [f64; 2],
-        p: [f64; 2],
-        c0: usize,
-        c1: usize,
-    ) -> Option<(usize, f64)> {
-        self.crossing_by(o, f, p, c0, c1, |s| {
-            let d = (s - 0.5).abs();
-            (d <= LINE_REACH).then_some(d)
-        })
-    }
-
-    /// The crossing f + s·(p − f) of the edges of object `o` in columns `c0..=c1` with the
-    /// smallest `rank(s)` (`None`: not a candidate), ties to the lowest edge index: (edge,
-    /// parameter t on the edge).
-    fn crossing_by(
         &self,
         o: usize,
         f: [f64; 2],
@@ -889,8 +870,8 @@ impl<T: Real> Lattice<T> {
     /// closure on, an edge whose end velocities changed counts as moved). Cells that become
     /// fully solid hand their fluid to their active neighbours; cells that open are
     /// initialised at the mean pressure of their active neighbours and the solid velocity.
-    /// Valid while far-field cells do not change side (moves below ~1 cell per call). See [`Self::update_objects`] to move
-    /// several objects at once (one plan rebuild).
+    /// Valid while far-field cells do not change side (moves below ~1 cell per call). See
+    /// [`Self::update_objects`] to move several objects at once (one plan rebuild).
     pub fn update_object(
         &mut self,
         k: usize,
@@ -1618,8 +1599,10 @@ impl<T: Real> Lattice<T> {
                         let cross = if wrapped {
                             None
                         } else {
-                            self.link_crossing(own as usize, f, p, c0, c1).or_else(|| {
-                                self.line_crossing(own as usize, f, p, c0.saturating_sub(2), c1 + 2)
+                            let o = own as usize;
+                            self.link_crossing(o, f, p, c0, c1, on_link).or_else(|| {
+                                let (w0, w1) = (c0.saturating_sub(2), c1 + 2);
+                                self.link_crossing(o, f, p, w0, w1, near_link_mid)
                             })
                         };
                         let (ke, te) = cross.unwrap_or((edge, t));
