@@ -275,6 +275,9 @@ pub struct LatticeReport {
     pub geometry_updates: (u64, u64),
     /// Geometry updates of the tip zone alone (`lattice.tip_zone`).
     pub tip_geometry_updates: u64,
+    /// The cells the lattice covered at the end (the whole grid unless `lattice.band_margin`
+    /// > 0) and how often that band grew.
+    pub band: ((usize, usize), u64),
 }
 
 /// What a finished run measured.
@@ -1193,6 +1196,7 @@ impl KgdScene {
                 worst_transfer: lf.worst_transfer(),
                 geometry_updates: lf.geometry_updates(),
                 tip_geometry_updates: lf.tip_updates(),
+                band: ((lf.lattice().nx(), lf.lattice().ny()), lf.band_growths()),
             }
         });
         Ok(Summary {
@@ -1736,6 +1740,8 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     cfg.monitor_every = 10;
     cfg.geometry_tolerance = l.geometry_tolerance;
     cfg.tip_zone = l.tip_zone;
+    cfg.min_fluid_fraction = l.min_fluid_fraction;
+    cfg.band_margin = l.band_margin;
     cfg.condensation = l.condensation;
     cfg.conserve_opened_mass = l.conserve_opened_mass;
     cfg.conserve_closed_mass = l.conserve_closed_mass;
@@ -1856,7 +1862,7 @@ pub fn summary_table(s: &Summary) -> String {
             "lattice {} x {} cells, dx = {:.3e} m, dt = {:.3e} s, tau = {}: max Mach {:.2e}, \
              max |dp|/p0 {:.3}; at the end ÷ injected: storage {:+.2e}, cavitated (lag) {:.2e}; \
              max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}; \
-             geometry updates {} full, {} tip zone, {} velocity only\n",
+             geometry updates {} full, {} tip zone, {} velocity only{}\n",
             l.grid.0,
             l.grid.1,
             l.dx,
@@ -1871,7 +1877,15 @@ pub fn summary_table(s: &Summary) -> String {
             l.worst_transfer.1,
             l.geometry_updates.0,
             l.tip_geometry_updates,
-            l.geometry_updates.1
+            l.geometry_updates.1,
+            if l.band.1 > 0 {
+                format!(
+                    "; band grown {} times with the crack, {} x {} cells at the end",
+                    l.band.1, l.band.0.0, l.band.0.1
+                )
+            } else {
+                String::new()
+            }
         ));
     }
     out

@@ -241,6 +241,15 @@ pub struct LatticeSpec {
     /// faces at every lattice step, the others keep the tolerance
     /// (`hydrofrac_coupling::lattice::LatticeConfig::tip_zone`).
     pub tip_zone: f64,
+    /// Smallest fluid fraction of an active lattice cell, in [0, 0.5): cells with less fluid
+    /// are solid (`hydrofrac_coupling::lattice::LatticeConfig::min_fluid_fraction`). Default
+    /// `hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION` (1e-9, rounding only).
+    pub min_fluid_fraction: f64,
+    /// Band growth margin (lattice cells, ≥ 0; default 0: the lattice covers the whole band
+    /// 2.4 ℓ(T) × 3 w(0, T) from the start). > 0: it covers the crack's faces grown by this
+    /// margin and grows with the crack
+    /// (`hydrofrac_coupling::lattice::LatticeConfig::band_margin`).
+    pub band_margin: f64,
     /// With `numerics.fluid_lag`: whether the lattice's cavitation fill condenses once the
     /// liquid comes back (`hydrofrac_coupling::lattice::LatticeConfig::condensation`). Default
     /// `false`.
@@ -272,6 +281,8 @@ impl Default for LatticeSpec {
             lattice_steps_per_fem_step: 1,
             geometry_tolerance: 0.0,
             tip_zone: 0.0,
+            min_fluid_fraction: hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION,
+            band_margin: 0.0,
             condensation: false,
             conserve_opened_mass: false,
             conserve_closed_mass: false,
@@ -520,20 +531,42 @@ impl SceneSpec {
                 bound: "must be >= 1",
             });
         }
-        if !(l.geometry_tolerance >= 0.0
-            && l.geometry_tolerance <= hydrofrac_coupling::lattice::MAX_GEOMETRY_TOLERANCE)
-        {
-            return Err(SceneError::Parameter {
-                key: "lattice.geometry_tolerance",
-                value: l.geometry_tolerance,
-                bound: "must lie in [0, 0.5] cells",
-            });
+        // (key, value, admissible, bound)
+        let lengths = [
+            (
+                "lattice.geometry_tolerance",
+                l.geometry_tolerance,
+                (0.0..=hydrofrac_coupling::lattice::MAX_GEOMETRY_TOLERANCE)
+                    .contains(&l.geometry_tolerance),
+                "must lie in [0, 0.5] cells",
+            ),
+            (
+                "lattice.tip_zone",
+                l.tip_zone,
+                l.tip_zone >= 0.0 && l.tip_zone.is_finite(),
+                "must be finite and >= 0 cells",
+            ),
+            (
+                "lattice.min_fluid_fraction",
+                l.min_fluid_fraction,
+                (0.0..0.5).contains(&l.min_fluid_fraction),
+                "must lie in [0, 0.5)",
+            ),
+            (
+                "lattice.band_margin",
+                l.band_margin,
+                l.band_margin >= 0.0 && l.band_margin.is_finite(),
+                "must be finite and >= 0 cells",
+            ),
+        ];
+        if let Some(&(key, value, _, bound)) = lengths.iter().find(|c| !c.2) {
+            return Err(SceneError::Parameter { key, value, bound });
         }
-        if !(l.tip_zone >= 0.0 && l.tip_zone.is_finite()) {
+        if l.band_margin > 0.0 && l.gap_closure {
             return Err(SceneError::Parameter {
-                key: "lattice.tip_zone",
-                value: l.tip_zone,
-                bound: "must be finite and >= 0 cells",
+                key: "lattice.band_margin",
+                value: l.band_margin,
+                bound: "must be 0 with lattice.gap_closure (a growing band does not carry closed gaps)",
             });
         }
         Ok(())

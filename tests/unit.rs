@@ -149,8 +149,10 @@ fn bad_scene_values_name_their_key() {
         Err(SceneError::Toml { message }) => assert!(message.contains("gradding"), "{message}"),
         other => panic!("expected a TOML error, got {other:?}"),
     }
-    // the lattice's geometry tolerance lies in [0, 0.5] cells, its tip zone is a finite
-    // length >= 0 cells: a valid value is read back, a bad one is a typed error naming the key
+    // the lattice's geometry tolerance lies in [0, 0.5] cells, its tip zone and band margin
+    // are finite lengths >= 0 cells, its smallest fluid fraction lies in [0, 0.5): a valid
+    // value is read back, a bad one is a typed error naming the key (the scene's own line of
+    // that key, if any, is dropped first)
     let lattice = include_str!("../scenes/scene_a_lattice.toml");
     for (name, value, ok) in [
         ("geometry_tolerance", "0.002", true),
@@ -159,14 +161,28 @@ fn bad_scene_values_name_their_key() {
         ("tip_zone", "8.0", true),
         ("tip_zone", "-1.0", false),
         ("tip_zone", "inf", false),
+        ("min_fluid_fraction", "0.01", true),
+        ("min_fluid_fraction", "0.5", false),
+        ("min_fluid_fraction", "-0.01", false),
+        ("band_margin", "16.0", true),
+        ("band_margin", "-1.0", false),
+        ("band_margin", "nan", false),
     ] {
-        let t = lattice.replace(
+        let own = format!("{name} = ");
+        let t: String = lattice
+            .lines()
+            .filter(|l| !l.starts_with(&own))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let t = t.replace(
             "lattice_steps_per_fem_step = 2",
             &format!("lattice_steps_per_fem_step = 2\n{name} = {value}"),
         );
         let r = SceneSpec::from_toml_str(&t);
         let field = |s: &SceneSpec| match name {
             "tip_zone" => s.lattice.tip_zone,
+            "min_fluid_fraction" => s.lattice.min_fluid_fraction,
+            "band_margin" => s.lattice.band_margin,
             _ => s.lattice.geometry_tolerance,
         };
         match (ok, &r) {

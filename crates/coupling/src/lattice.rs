@@ -68,8 +68,20 @@
 //! created in cells that open − cavitation fill + fluid lost in cells that close with no active
 //! neighbour + residual.
 //!
-//! Not done yet (issue 9): growth of the band with the crack (the region is fixed; a crack
-//! must stay inside it), several cracks (only one is a fluid path; other cracks are rock), a
+//! **The band grows with the crack** ([`LatticeConfig::band_margin`] > 0): the lattice then
+//! covers only the faces' bounding box and a margin, inside the region; when a face station
+//! comes within half the margin of its edge, a larger band takes over the old one's cells bit
+//! for bit (`hydrofrac_lbm::Lattice::copy_cells_from`; the cells that join lie ahead of the
+//! tips, solid, and bring no fluid). [`LatticeFluid::band`] is the part of the region covered
+//! now, [`LatticeFluid::band_growths`] how often it grew.
+//!
+//! **Smallest fluid fraction** ([`LatticeConfig::min_fluid_fraction`]): cells with less fluid
+//! are solid. In a KGD scene the cohesive zone ahead of each tip holds faces within 0.01 cells
+//! of each other that rattle; as fluid cells their links pump ≈ 1.7 % of the injected volume
+//! out of the books by T, and 0.005 keeps the balance within 0.5 %
+//! (docs/validation/lattice.md §6).
+//!
+//! Not done yet (issue 9): several cracks (only one is a fluid path; other cracks are rock), a
 //! half (symmetry-plane) model, a sub-grid correction of the tip flux.
 //!
 //! ```
@@ -282,6 +294,24 @@ pub struct LatticeConfig {
     /// faces do, not at the next full update. 0: no zone (the whole polygon waits for the
     /// tolerance).
     pub tip_zone: f64,
+    /// Smallest fluid fraction of an active lattice cell, in [0, ½)
+    /// (`hydrofrac_lbm::Config::min_fluid_fraction`; default
+    /// `hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION`, rounding only): cells with less fluid are
+    /// fully solid. 0.01 keeps the cohesive zone's nearly closed, rattling faces out of the
+    /// fluid, whose links otherwise pump ≈ 1.7 % of the injected volume out of a KGD scene
+    /// (docs/validation/lattice.md §6, session 10).
+    pub min_fluid_fraction: f64,
+    /// Band growth (lattice cells, ≥ 0; default 0). 0: the lattice covers the whole
+    /// [`Self::region`] from the start. > 0: it covers only the crack's faces' bounding box
+    /// grown by this margin (within the region) and grows with the crack: once a face station
+    /// comes within half the margin of the band's edge, a larger band (the margin plus a
+    /// quarter of the crack's extent beyond the faces) takes the cells of the old one bit for
+    /// bit ([`hydrofrac_lbm::Lattice::copy_cells_from`]); the cells that join lie ahead of
+    /// the tips, fully solid, so they bring no fluid (any that would is booked in
+    /// [`VolumeBalance::created`] / [`VolumeBalance::lost`], and counted in
+    /// [`LatticeFluid::band_growths`]). Memory and the geometry's row work follow the crack
+    /// instead of the largest region it may reach. Not with [`Self::gap_closure`].
+    pub band_margin: f64,
 }
 
 impl LatticeConfig {
@@ -312,6 +342,8 @@ impl LatticeConfig {
             min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
             geometry_tolerance: 0.0,
             tip_zone: 0.0,
+            min_fluid_fraction: hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION,
+            band_margin: 0.0,
         }
     }
 
@@ -460,18 +492,45 @@ impl LatticeConfig {
                 reason: "must be >= 1",
             });
         }
-        if !(self.geometry_tolerance >= 0.0 && self.geometry_tolerance <= MAX_GEOMETRY_TOLERANCE) {
+        // (field, value, admissible, bound)
+        let lengths = [
+            (
+                "geometry_tolerance",
+                self.geometry_tolerance,
+                (0.0..=MAX_GEOMETRY_TOLERANCE).contains(&self.geometry_tolerance),
+                "must lie in [0, 0.5] cells",
+            ),
+            (
+                "tip_zone",
+                self.tip_zone,
+                self.tip_zone >= 0.0 && self.tip_zone.is_finite(),
+                "must be finite and >= 0 cells",
+            ),
+            (
+                "min_fluid_fraction",
+                self.min_fluid_fraction,
+                (0.0..0.5).contains(&self.min_fluid_fraction),
+                "must lie in [0, 0.5)",
+            ),
+            (
+                "band_margin",
+                self.band_margin,
+                self.band_margin >= 0.0 && self.band_margin.is_finite(),
+                "must be finite and >= 0 cells",
+            ),
+        ];
+        if let Some(&(field, value, _, reason)) = lengths.iter().find(|c| !c.2) {
             return Err(LatticeError::Config {
-                field: "geometry_tolerance",
-                value: self.geometry_tolerance,
-                reason: "must lie in [0, 0.5] cells",
+                field,
+                value,
+                reason,
             });
         }
-        if !(self.tip_zone >= 0.0 && self.tip_zone.is_finite()) {
+        if self.band_margin > 0.0 && self.gap_closure.is_some() {
             return Err(LatticeError::Config {
-                field: "tip_zone",
-                value: self.tip_zone,
-                reason: "must be finite and >= 0 cells",
+                field: "band_margin",
+                value: self.band_margin,
+                reason: "a growing band does not carry the gap closure's closed gaps: 0 with gap_closure",
             });
         }
         let excursion = self
@@ -687,6 +746,10 @@ pub struct LatticeFluid {
     updates: (u64, u64),
     /// geometry updates of the tip zone alone ([`LatticeConfig::tip_zone`])
     tip_updates: u64,
+    /// the cells of the region the lattice covers: (offset, size) in region cells
+    band: ([usize; 2], [usize; 2]),
+    /// times the band grew ([`LatticeConfig::band_margin`])
+    band_growths: u64,
 }
 
 /// Vertices of the two face polygons at a full geometry update (lattice units) and their first
@@ -726,19 +789,14 @@ impl LatticeFluid {
     pub fn new(cfg: LatticeConfig) -> Result<Self, LatticeError> {
         let cost = cfg.estimate()?;
         let units = cfg.units()?;
-        let mut lc = Config::new(cost.nx, cost.ny, cfg.tau);
-        lc.collision = cfg.collision;
-        lc.gap_closure = cfg.gap_closure;
-        lc.conserve_opened_mass = cfg.conserve_opened_mass;
-        lc.conserve_closed_mass = cfg.conserve_closed_mass;
-        // the crack never reaches the grid sides (fully solid there); walls at rest
-        for s in 0..4 {
-            lc.sides[s] = hydrofrac_lbm::Bc::Wall {
-                velocity: [0.0, 0.0],
-            };
-        }
-        let mut lattice = Lattice::new(lc)?;
-        lattice.set_min_cells_per_task(cfg.min_cells_per_task);
+        // a growing band starts at the first geometry update, around the faces (one cell
+        // until then)
+        let size = if cfg.band_margin > 0.0 {
+            [1, 1]
+        } else {
+            [cost.nx, cost.ny]
+        };
+        let lattice = Self::new_lattice(&cfg, size)?;
         Ok(LatticeFluid {
             cfg,
             units,
@@ -768,7 +826,138 @@ impl LatticeFluid {
             last_full: None,
             updates: (0, 0),
             tip_updates: 0,
+            band: ([0, 0], size),
+            band_growths: 0,
         })
+    }
+
+    /// An empty lattice of `size` cells with the configuration's collision and bookkeeping.
+    fn new_lattice(cfg: &LatticeConfig, size: [usize; 2]) -> Result<Lattice, LatticeError> {
+        let mut lc = Config::new(size[0], size[1], cfg.tau);
+        lc.collision = cfg.collision;
+        lc.gap_closure = cfg.gap_closure;
+        lc.conserve_opened_mass = cfg.conserve_opened_mass;
+        lc.conserve_closed_mass = cfg.conserve_closed_mass;
+        lc.min_fluid_fraction = cfg.min_fluid_fraction;
+        // the crack never reaches the grid sides (fully solid there); walls at rest
+        for s in 0..4 {
+            lc.sides[s] = hydrofrac_lbm::Bc::Wall {
+                velocity: [0.0, 0.0],
+            };
+        }
+        let mut lattice = Lattice::new(lc)?;
+        lattice.set_min_cells_per_task(cfg.min_cells_per_task);
+        Ok(lattice)
+    }
+
+    /// The part of the region the lattice covers now (m): all of it unless the band grows
+    /// with the crack ([`LatticeConfig::band_margin`]).
+    pub fn band(&self) -> Region {
+        let (o, n) = self.band;
+        let (r, dx) = (self.cfg.region.origin, self.cfg.dx);
+        Region {
+            origin: [r[0] + o[0] as f64 * dx, r[1] + o[1] as f64 * dx],
+            size: [n[0] as f64 * dx, n[1] as f64 * dx],
+        }
+    }
+
+    /// Times the band grew with the crack ([`LatticeConfig::band_margin`]).
+    pub fn band_growths(&self) -> u64 {
+        self.band_growths
+    }
+
+    /// With a growing band ([`LatticeConfig::band_margin`] > 0): the band the faces of `c`
+    /// need, or `None` while the current one holds them with half the margin to spare.
+    fn band_needed(&self, c: &CrackFaces) -> Option<([usize; 2], [usize; 2])> {
+        let m = self.cfg.band_margin;
+        if m <= 0.0 {
+            return None;
+        }
+        let (r, dx) = (self.cfg.region.origin, self.cfg.dx);
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in c.upper.positions.iter().chain(&c.lower.positions) {
+            for i in 0..2 {
+                let q = (p[i] - r[i]) / dx;
+                lo[i] = lo[i].min(q);
+                hi[i] = hi[i].max(q);
+            }
+        }
+        let full = [self.cost.nx, self.cost.ny];
+        let (o, n) = self.band;
+        let grown = self.faces.is_some();
+        let holds = (0..2).all(|i| {
+            (o[i] == 0 || lo[i] - 0.5 * m >= o[i] as f64)
+                && (o[i] + n[i] == full[i] || hi[i] + 0.5 * m <= (o[i] + n[i]) as f64)
+        });
+        if grown && holds {
+            return None;
+        }
+        let mut off = [0; 2];
+        let mut size = [0; 2];
+        for i in 0..2 {
+            let g = m + 0.25 * (hi[i] - lo[i]);
+            let a = ((lo[i] - g).floor().max(0.0) as usize).min(full[i] - 1);
+            let b = ((hi[i] + g).ceil().max(0.0) as usize).clamp(a + 1, full[i]);
+            // a band never shrinks
+            let (a, b) = if grown {
+                (a.min(o[i]), b.max(o[i] + n[i]))
+            } else {
+                (a, b)
+            };
+            off[i] = a;
+            size[i] = b - a;
+        }
+        Some((off, size))
+    }
+
+    /// Moves the lattice onto the band `(off, size)` (region cells, containing the current
+    /// one): the same objects shifted, the cells' fluid copied, the lattice-unit state of
+    /// this adapter shifted; the cells that join are booked as created or lost (none are
+    /// active in a band that holds the faces with its margin).
+    fn regrid(&mut self, off: [usize; 2], size: [usize; 2]) -> Result<(), LatticeError> {
+        let mut lat = Self::new_lattice(&self.cfg, size)?;
+        let first = self.faces.is_none();
+        if !first {
+            let old = self.lattice.take().expect("lattice present");
+            let d = [self.band.0[0] - off[0], self.band.0[1] - off[1]];
+            let sh = |p: [f64; 2]| [p[0] + d[0] as f64, p[1] + d[1] as f64];
+            let objects = old
+                .objects()
+                .iter()
+                .map(|o| {
+                    self.face_object(
+                        o.vertices().iter().map(|&p| sh(p)).collect(),
+                        o.velocities().to_vec(),
+                    )
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let upd = lat.set_objects(objects)?;
+            self.created += upd.mass_created;
+            let copy = lat.copy_cells_from(&old, d)?;
+            self.lost += copy.mass_dropped;
+            if let Some(f) = self.frame.as_mut() {
+                for p in [
+                    &mut f.mid0,
+                    &mut f.mid1,
+                    &mut f.a,
+                    &mut f.a_near,
+                    &mut f.b,
+                    &mut f.b_near,
+                ] {
+                    *p = sh(*p);
+                }
+            }
+            if let Some((v, _)) = self.last_full.as_mut() {
+                for p in v.iter_mut().flatten() {
+                    *p = sh(*p);
+                }
+            }
+            self.source = None;
+            self.band_growths += 1;
+        }
+        self.lattice = Some(lat);
+        self.band = (off, size);
+        Ok(())
     }
     /// The unit conversion.
     pub fn units(&self) -> &Units {
@@ -782,7 +971,8 @@ impl LatticeFluid {
     pub fn config(&self) -> &LatticeConfig {
         &self.cfg
     }
-    /// The lattice (lattice units; cell (i, j) covers origin + Δx·\[i, i+1\] × \[j, j+1\]).
+    /// The lattice (lattice units; cell (i, j) covers the band's origin + Δx·\[i, i+1\] × \[j, j+1\],
+    /// [`Self::band`]: the region's origin unless the band grows with the crack).
     pub fn lattice(&self) -> &Lattice {
         self.lattice.as_ref().expect("lattice present")
     }
@@ -808,8 +998,11 @@ impl LatticeFluid {
     }
     /// Physical position (m) → lattice coordinates.
     pub fn to_lattice(&self, p: [f64; 2]) -> [f64; 2] {
-        let o = self.cfg.region.origin;
-        [(p[0] - o[0]) / self.cfg.dx, (p[1] - o[1]) / self.cfg.dx]
+        let (o, b) = (self.cfg.region.origin, self.band.0);
+        [
+            (p[0] - o[0]) / self.cfg.dx - b[0] as f64,
+            (p[1] - o[1]) / self.cfg.dx - b[1] as f64,
+        ]
     }
     /// Absolute pressure (Pa) of the lattice cell that holds the physical point `p`; `None`
     /// where that cell is fully solid or outside the grid (no fluid there).
@@ -973,8 +1166,8 @@ impl LatticeFluid {
         }
         let d = [ch[0] / len, ch[1] / len];
         let n = [-d[1], d[0]];
-        let lat = self.lattice();
-        let far = 2.0 * (lat.nx() + lat.ny()) as f64 + 8.0;
+        // beyond the whole region, so that a growing band keeps the same far vertices
+        let far = 2.0 * (self.cost.nx + self.cost.ny) as f64 + 8.0;
         Ok(Frame {
             mid0,
             mid1,
@@ -1102,7 +1295,7 @@ impl LatticeFluid {
         };
         let fs = self.units.force_scale();
         let dx = self.cfg.dx;
-        let org = self.cfg.region.origin;
+        let org = self.band().origin;
         let centre = {
             let m = c.upper.len();
             let a = c.upper.positions[0];
@@ -1234,6 +1427,9 @@ impl FluidModel for LatticeFluid {
         }
         self.crack = ci;
         self.well = b.well.position;
+        if let Some((off, size)) = self.band_needed(&c) {
+            self.regrid(off, size)?;
+        }
         // keep the far frame while the crack's ends move less than one cell
         let fresh = self.frame_for(&c, ci)?;
         let frame = match self.frame {

@@ -754,3 +754,158 @@ fn loads_follow_faces_that_grew_since_the_last_step() {
             .all(|t| t[0].is_finite() && t[1].is_finite())
     );
 }
+
+/// A crack-like slot: faces y = ±(h/2)(1 − (x/a)²) about the centre line y = 1.03 mm, x from
+/// the centre at 6 mm, half-length a and opening h at time t; stations every 0.25 mm from the
+/// centre and at the tips (which meet there), with the velocities of that shape at fixed x.
+fn growing_slot(t: f64) -> SolidBoundary {
+    let (a0, c, h0, hdot) = (1.0e-3, 0.05, 0.3e-3, 2.5e-3);
+    let (a, h) = (a0 + c * t, h0 + hdot * t);
+    let (xc, yc, s) = (6.0e-3, 1.03e-3, 0.25e-3);
+    let m = ((a / s) - 1e-9).floor() as i64;
+    let mut xs: Vec<f64> = vec![-a];
+    xs.extend((-m..=m).map(|j| j as f64 * s));
+    xs.push(a);
+    let face = |sign: f64, id0: usize| {
+        let mut f = FacePolyline::default();
+        for (k, &x) in xs.iter().enumerate() {
+            let xi2 = (x / a).powi(2);
+            let y = 0.5 * h * (1.0 - xi2);
+            let vy = 0.5 * hdot * (1.0 - xi2) + h * xi2 * c / a;
+            let vx = if k == 0 {
+                -c
+            } else if k + 1 == xs.len() {
+                c
+            } else {
+                0.0
+            };
+            f.node_ids.push(id0 + k);
+            f.positions.push([xc + x, yc + sign * y]);
+            f.velocities.push([vx, sign * vy]);
+        }
+        f
+    };
+    let (mut upper, mut lower) = (face(1.0, 0), face(-1.0, 1000));
+    let n = xs.len() - 1;
+    lower.node_ids[0] = upper.node_ids[0];
+    lower.node_ids[n] = upper.node_ids[n];
+    upper.positions[0][1] = yc;
+    lower.positions[0][1] = yc;
+    upper.positions[n][1] = yc;
+    lower.positions[n][1] = yc;
+    SolidBoundary {
+        time: t,
+        cracks: vec![CrackFaces {
+            upper,
+            lower,
+            well_station: Some(xs.len() / 2),
+        }],
+        well: Well {
+            position: [xc, yc],
+            velocity: [0.0; 2],
+        },
+    }
+}
+
+/// Issue 9's band that grows with the crack: a crack-like slot that opens and lengthens from
+/// 1 to 4.5 mm half-length (10 to 45 cells) with the matching injection, once on the whole
+/// 120-cell region and once on a band that follows it (`band_margin` = 4 cells). The band
+/// starts around the faces, grows as the tips approach its edges and never shrinks; its
+/// cells join ahead of the tips, solid, so nothing is created or lost; the pressures, the
+/// segment loads and the volume balance are those of the whole-region run to round-off (the
+/// same cells step alike; only the polygons' coordinates are shifted), and the force and moment
+/// handed to the solid are those the lattice computed.
+#[test]
+fn growing_band_follows_the_crack_and_matches_the_whole_region() {
+    let region = Region {
+        origin: [0.0, 0.0],
+        size: [12e-3, 2.1e-3],
+    };
+    let steps = 7000;
+    let run = |margin: f64| {
+        let mut cfg = config(region);
+        cfg.expected_max_speed = 0.06;
+        cfg.conserve_opened_mass = true;
+        cfg.conserve_closed_mass = true;
+        // the fluid lags behind the tips as in a scene: the floor holds it 1.5 kPa below σ0
+        cfg.cavitation_pressure = Some(SIGMA0 - 1500.0);
+        cfg.condensation = true;
+        cfg.band_margin = margin;
+        let mut f = LatticeFluid::new(cfg).unwrap();
+        let mut widths = vec![];
+        for k in 0..steps {
+            let (t0, t1) = (k as f64 * DT, (k + 1) as f64 * DT);
+            let b = growing_slot(t1);
+            let q = (crack_area(&b.cracks[0]) - crack_area(&growing_slot(t0).cracks[0])) / DT;
+            f.update_geometry(&b, &step0()).unwrap();
+            if let Err(e) = f.advance(DT, q) {
+                panic!(
+                    "margin {margin} step {k}: {e:?} q {q} p {}",
+                    f.mean_pressure()
+                );
+            }
+            widths.push(f.band().size[0]);
+        }
+        let loads = f.loads(&growing_slot(steps as f64 * DT)).unwrap();
+        let t: Vec<[f64; 2]> = [&loads.cracks[0].upper, &loads.cracks[0].lower]
+            .into_iter()
+            .flatten()
+            .copied()
+            .collect();
+        let worst = f.worst_transfer();
+        assert!(
+            worst.0 < 1e-12 && worst.1 < 1e-9,
+            "margin {margin}: {worst:?}"
+        );
+        (f.balance(), f.mean_pressure(), t, widths, f.band_growths())
+    };
+    let (whole, p_whole, t_whole, w_whole, g_whole) = run(0.0);
+    let (band, p_band, t_band, w_band, g_band) = run(4.0);
+    assert_eq!(g_whole, 0);
+    assert!(w_whole.iter().all(|&w| (w - 12e-3).abs() < 1e-12));
+    // the band starts at about a third of the region and grows in steps, never shrinking
+    assert!(w_band[0] < 0.4 * 12e-3, "{}", w_band[0]);
+    let mut u = w_band.clone();
+    u.dedup();
+    assert!(
+        g_band >= 2,
+        "{g_band} growths {u:?} {:?}",
+        growing_slot(steps as f64 * DT).cracks[0]
+            .upper
+            .positions
+            .last()
+    );
+    assert!(w_band.windows(2).all(|w| w[1] >= w[0]));
+    assert!(*w_band.last().unwrap() > 2.0 * 4.5e-3);
+    // nothing created or lost by the growth; the same books as the whole region
+    assert_eq!(band.created, whole.created);
+    assert_eq!(band.lost, whole.lost);
+    let scale = whole.injected;
+    assert!(
+        (band.residual() - whole.residual()).abs() < 1e-9 * scale,
+        "{band:?} vs {whole:?}"
+    );
+    let dp = p_whole - SIGMA0;
+    assert!(
+        (p_band - p_whole).abs() < 1e-9 * dp.abs().max(1.0),
+        "{p_band} vs {p_whole}"
+    );
+    assert_eq!(t_band.len(), t_whole.len());
+    // a negative or non-finite margin, or a margin with the gap closure, is a typed error
+    for (margin, closure) in [(-1.0, false), (f64::INFINITY, false), (4.0, true)] {
+        let mut cfg = config(region);
+        cfg.band_margin = margin;
+        cfg.gap_closure = closure.then(hydrofrac_lbm::GapClosure::default);
+        assert!(matches!(
+            LatticeFluid::new(cfg),
+            Err(LatticeError::Config {
+                field: "band_margin",
+                ..
+            })
+        ));
+    }
+    let tmax = t_whole.iter().map(|t| t[0].hypot(t[1])).fold(0.0, f64::max);
+    for (a, b) in t_band.iter().zip(&t_whole) {
+        assert!((a[0] - b[0]).abs() <= 1e-9 * tmax && (a[1] - b[1]).abs() <= 1e-9 * tmax);
+    }
+}

@@ -146,7 +146,19 @@ pub struct Config {
     /// its fluid to the cells that take it instead of turning into liquid. `false` (default):
     /// such a cell's fluid is booked as lost, and the vapour of every closing cell is dropped.
     pub conserve_closed_mass: bool,
+    /// Smallest fluid fraction 1 − Σε of an active cell: a cell whose fluid fraction is below
+    /// it is fully solid (inactive; its neighbours bounce back from it), in [0, ½).
+    /// [`DEFAULT_MIN_FLUID_FRACTION`] (default) only rounds off; a few per cent keep the
+    /// unresolved slivers out of the fluid — e.g. the cohesive zone ahead of a crack tip,
+    /// where the faces lie within 0.01 cells and rattle: there the bounce-back links carry
+    /// the faces' velocity into and out of cells that hold almost no fluid, several times
+    /// the gap's change of area (hydrofrac docs/validation/lattice.md §6, session 10).
+    pub min_fluid_fraction: f64,
 }
+
+/// Default [`Config::min_fluid_fraction`]: 1e-9 (a cell is solid only when its solid
+/// fractions sum to 1 up to rounding).
+pub const DEFAULT_MIN_FLUID_FRACTION: f64 = 1e-9;
 
 impl Config {
     /// Fully periodic grid with BGK, NT weighting and NT operator.
@@ -164,6 +176,7 @@ impl Config {
             gap_closure: None,
             conserve_opened_mass: false,
             conserve_closed_mass: false,
+            min_fluid_fraction: DEFAULT_MIN_FLUID_FRACTION,
         }
     }
     /// Sets one side's boundary condition.
@@ -344,6 +357,20 @@ pub struct GeometryUpdate {
     pub mass_lost: f64,
 }
 
+/// What [`Lattice::copy_cells_from`] carried over (cell counts; fluid in Σ δp units, like
+/// [`Lattice::total_mass`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CellCopy {
+    /// Cells active in both lattices: populations and vapour copied.
+    pub copied: usize,
+    /// Cells active in the source but fully solid here: their fluid is not carried.
+    pub dropped: usize,
+    /// Fluid of the dropped cells (Σ δp).
+    pub mass_dropped: f64,
+    /// Cells active here but fully solid in the source: left as they were.
+    pub unfilled: usize,
+}
+
 /// Diagnostics of the current state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSummary {
@@ -457,6 +484,13 @@ impl<T: Real> Lattice<T> {
                     reason: "must be finite",
                 });
             }
+        }
+        if !(cfg.min_fluid_fraction >= 0.0 && cfg.min_fluid_fraction < 0.5) {
+            return Err(LbmError::InvalidParameter {
+                name: "min_fluid_fraction",
+                value: cfg.min_fluid_fraction,
+                reason: "must be in [0, 0.5)",
+            });
         }
         let per = |s: usize| matches!(cfg.sides[s], Bc::Periodic);
         if per(0) != per(1) || per(2) != per(3) {
@@ -855,6 +889,89 @@ impl<T: Real> Lattice<T> {
         Ok(self.recompute_cells(&all, true))
     }
 
+    /// Copies the fluid state of `other` into this lattice, `other`'s cell (x, y) becoming
+    /// cell (x + offset\[0\], y + offset\[1\]) here: the populations and the vapour of every
+    /// cell active in both, and the step count. This is how a band of cells grows with a crack
+    /// (hydrofrac-coupling's `LatticeConfig::band_margin`): a larger lattice over the same
+    /// cells, its objects set first ([`Self::set_objects`], the same polygons shifted by the
+    /// offset), then the state copied — bit for bit, so that a cell active in both lattices
+    /// steps exactly as it would have. Sources are not copied (set them again).
+    ///
+    /// ```
+    /// use hydrofrac_lbm::{Config, Lattice, SolidObject};
+    /// let wall = |dx: f64| SolidObject::rectangle(-1.0, -1.0, 99.0, 2.0 + dx, [0.0; 2]).unwrap();
+    /// let mut small: Lattice = Lattice::new(Config::new(8, 6, 0.8)).unwrap();
+    /// small.set_objects(vec![wall(0.0)]).unwrap();
+    /// small.set_equilibrium(|x, y| (1e-3 * (x + y) as f64, [0.0; 2]));
+    /// let mut big: Lattice = Lattice::new(Config::new(12, 6, 0.8)).unwrap();
+    /// big.set_objects(vec![wall(0.0)]).unwrap();
+    /// let copy = big.copy_cells_from(&small, [4, 0]).unwrap();
+    /// assert_eq!((copy.copied, copy.dropped), (8 * 4, 0));
+    /// assert_eq!(big.cell_state(7, 3).unwrap().dp, small.cell_state(3, 3).unwrap().dp);
+    /// ```
+    ///
+    /// Errors: `other` does not fit at `offset`; `other` holds closed gaps or drag cells
+    /// ([`Config::gap_closure`]), which are not carried.
+    pub fn copy_cells_from(
+        &mut self,
+        other: &Lattice<T>,
+        offset: [usize; 2],
+    ) -> Result<CellCopy, LbmError> {
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let (onx, ony) = (other.cfg.nx, other.cfg.ny);
+        if offset[0] + onx > nx || offset[1] + ony > ny {
+            return Err(LbmError::InvalidParameter {
+                name: "offset",
+                value: offset[0].max(offset[1]) as f64,
+                reason: "the source lattice must fit inside this one at the offset",
+            });
+        }
+        if !other.gaps.is_empty() || !other.drag_cells.is_empty() {
+            return Err(LbmError::InvalidParameter {
+                name: "gap_closure",
+                value: other.gaps.len() as f64,
+                reason: "closed gaps and drag cells are not carried by copy_cells_from",
+            });
+        }
+        let vapour = other.vapour.len() == onx * ony;
+        if vapour && self.vapour.len() != nx * ny {
+            self.vapour = vec![0.0; nx * ny];
+        }
+        let mut out = CellCopy::default();
+        for y in 0..ony {
+            for x in 0..onx {
+                let (xs, ys) = (x + offset[0], y + offset[1]);
+                let (src, dst) = (y * onx + x, ys * nx + xs);
+                match (
+                    other.kind[src] != kind::SOLID,
+                    self.kind[dst] != kind::SOLID,
+                ) {
+                    (true, true) => {
+                        for a in 0..9 {
+                            let v = other.f[other.idx(x, y, a)];
+                            let i = self.idx(xs, ys, a);
+                            self.f[i] = v;
+                        }
+                        if vapour {
+                            self.vapour[dst] = other.vapour[src];
+                        }
+                        out.copied += 1;
+                    }
+                    (true, false) => {
+                        out.dropped += 1;
+                        out.mass_dropped += (0..9)
+                            .map(|a| other.f[other.idx(x, y, a)].to_f64())
+                            .sum::<f64>();
+                    }
+                    (false, true) => out.unfilled += 1,
+                    (false, false) => {}
+                }
+            }
+        }
+        self.step = other.step;
+        Ok(out)
+    }
+
     /// Adds one object (full recompute of the solid fractions).
     pub fn add_object(&mut self, obj: SolidObject) -> Result<usize, LbmError> {
         let mut objs = self.objects.clone();
@@ -1076,7 +1193,7 @@ impl<T: Real> Lattice<T> {
                 }
             }
             let tot = tot.min(1.0);
-            if tot >= 1.0 - 1e-9 {
+            if tot >= 1.0 - self.cfg.min_fluid_fraction {
                 let own = list
                     .iter()
                     .max_by(|a, b| a.1.total_cmp(&b.1))

@@ -139,6 +139,45 @@ fn two_objects_in_one_cell_share_it_and_sum_to_at_most_one() {
 }
 
 #[test]
+fn cells_with_less_fluid_than_the_minimum_fraction_are_solid() {
+    // Two faces 0.008 cells apart in row 4 (a nearly closed cohesive zone): with the default
+    // minimum (rounding only) the row is active and bounces back from both faces; with a
+    // minimum fluid fraction of 0.01 it is solid, and a gap of 0.02 stays active.
+    let faces = |gap: f64| {
+        vec![
+            SolidObject::rectangle(-1.0, -1.0, 9.0, 4.5 - 0.5 * gap, [0.0, -1e-3]).unwrap(),
+            SolidObject::rectangle(-1.0, 4.5 + 0.5 * gap, 9.0, 9.0, [0.0, 1e-3]).unwrap(),
+        ]
+    };
+    let lattice = |min: f64| {
+        let mut c = Config::new(8, 8, 0.8);
+        c.min_fluid_fraction = min;
+        Lattice::<f64>::new(c).unwrap()
+    };
+    let mut lat = lattice(DEFAULT_MIN_FLUID_FRACTION);
+    lat.set_objects(faces(0.008)).unwrap();
+    assert_eq!(lat.cell_kind(3, 4), kind::PARTIAL);
+    let mut lat = lattice(0.01);
+    lat.set_objects(faces(0.008)).unwrap();
+    assert_eq!(lat.cell_kind(3, 4), kind::SOLID);
+    assert_eq!(lat.cell_counts().0, 0, "no active cell is left");
+    lat.set_objects(faces(0.02)).unwrap();
+    assert_eq!(lat.cell_kind(3, 4), kind::PARTIAL);
+    // the bound is [0, 1/2): a cell half full of fluid is never solid
+    for bad in [-1e-3, 0.5, f64::NAN] {
+        let mut c = Config::new(8, 8, 0.8);
+        c.min_fluid_fraction = bad;
+        assert!(matches!(
+            Lattice::<f64>::new(c),
+            Err(LbmError::InvalidParameter {
+                name: "min_fluid_fraction",
+                ..
+            })
+        ));
+    }
+}
+
+#[test]
 fn incremental_geometry_update_equals_full_rebuild() {
     let slot = |dy: f64| {
         vec![
@@ -368,6 +407,63 @@ fn psm_scene<T: Real>() -> Lattice<T> {
     .unwrap();
     lat.add_source(&[(30, 10), (31, 10)], 1e-3).unwrap();
     lat
+}
+
+#[test]
+fn a_band_copied_into_a_larger_lattice_steps_bit_for_bit_as_before() {
+    // A closed slot (two moving faces, dyadic coordinates so that shifting them by whole cells
+    // is exact) with a source in a 24 x 12 band, copied after 100 steps into a 40 x 16 lattice
+    // at offset (10, 3): the next 100 steps give the same cells bit for bit.
+    let faces = |d: [f64; 2]| {
+        let r = |x0: f64, y0: f64, x1: f64, y1: f64, v: [f64; 2]| {
+            SolidObject::rectangle(x0 + d[0], y0 + d[1], x1 + d[0], y1 + d[1], v).unwrap()
+        };
+        // lower and upper faces opening at ±2e-3, closed at x = 2 and x = 22 by end caps:
+        // the fluid never reaches the small band's sides
+        vec![
+            r(-20.0, -20.0, 60.0, 4.25, [0.0, -2e-3]),
+            r(-20.0, 7.75, 60.0, 30.0, [0.0, 2e-3]),
+            r(-20.0, 3.0, 2.0, 9.0, [0.0; 2]),
+            r(22.0, 3.0, 60.0, 9.0, [0.0; 2]),
+        ]
+    };
+    let walls = |nx: usize, ny: usize| {
+        let mut c = Config::new(nx, ny, 0.8);
+        c.sides = std::array::from_fn(|_| Bc::Wall { velocity: [0.0; 2] });
+        c.conserve_opened_mass = true;
+        c
+    };
+    let mut small: Lattice = Lattice::new(walls(24, 12)).unwrap();
+    small.set_objects(faces([0.0; 2])).unwrap();
+    small.add_source(&[(11, 6), (12, 6)], 1e-3).unwrap();
+    small.run(100).unwrap();
+    let mut big: Lattice = Lattice::new(walls(40, 16)).unwrap();
+    big.set_objects(faces([10.0, 3.0])).unwrap();
+    let copy = big.copy_cells_from(&small, [10, 3]).unwrap();
+    assert_eq!(copy.dropped, 0);
+    assert_eq!(copy.unfilled, 0, "{copy:?}");
+    assert_eq!(copy.copied, small.cell_counts().0);
+    assert_eq!(big.total_mass().to_bits(), small.total_mass().to_bits());
+    assert_eq!(big.time_step(), 100);
+    big.add_source(&[(21, 9), (22, 9)], 1e-3).unwrap();
+    small.run(100).unwrap();
+    big.run(100).unwrap();
+    for y in 0..12 {
+        for x in 0..24 {
+            let (a, b) = (small.cell_state(x, y), big.cell_state(x + 10, y + 3));
+            assert_eq!(a.is_some(), b.is_some());
+            if let (Some(a), Some(b)) = (a, b) {
+                assert_eq!(a.dp.to_bits(), b.dp.to_bits(), "cell ({x}, {y})");
+                assert_eq!(a.u[0].to_bits(), b.u[0].to_bits());
+                assert_eq!(a.u[1].to_bits(), b.u[1].to_bits());
+            }
+        }
+    }
+    // a source lattice that does not fit is a typed error
+    assert!(matches!(
+        big.copy_cells_from(&small, [20, 0]),
+        Err(LbmError::InvalidParameter { name: "offset", .. })
+    ));
 }
 
 #[test]
