@@ -792,9 +792,10 @@ fn assert_lattice_follows_references_with_dry_rock(
 
 /// The README's main job (`scenes/scene_a_lattice_fast.toml`: scene A with the lattice, its
 /// geometry updated once a face vertex has moved 0.002 cells, except within 8 cells of the tips
-/// where it follows the faces at every step) against the criterion of
-/// `scene_a_lattice_follows_the_lubrication_run`, its volume balance included. Measured
-/// (session 10): ℓ +4.3 … +8.0 % (6 of 12 within 5 %), w(0) −1.7 … −2.6 %, p(0) −4.2 … +0.1 %
+/// where it follows the faces at every step; the band grows with the crack) against the
+/// criterion of `scene_a_lattice_follows_the_lubrication_run`, its volume balance included.
+/// Measured (session 10, with the fixed band; the growing band's outputs agree within 0.02 %
+/// in ℓ and w(0)): ℓ +4.3 … +8.0 % (6 of 12 within 5 %), w(0) −1.7 … −2.6 %, p(0) −4.2 … +0.1 %
 /// of the universal solution; ℓ +0.1 … +1.7 %, w(0) −0.4 … −0.9 % of the lubrication run.
 #[test]
 #[cfg_attr(
@@ -808,9 +809,10 @@ fn main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balance() {
         false,
         Some(0.005),
     );
-    // the tolerance and the tip zone both acted
+    // the tolerance and the tip zone both acted; the band grew with the crack to the whole grid
     assert!(l.tip_geometry_updates > 0, "{l:?}");
     assert!(l.geometry_updates.0 < l.tip_geometry_updates, "{l:?}");
+    assert!(l.band.1 > 0 && l.band.0 == l.grid, "{l:?}");
 }
 
 /// Scene A long with the lattice fluid (`scenes/scene_a_long_lattice.toml`, T = 16 s, about
@@ -881,10 +883,10 @@ fn lattice_shut_in_pressurises_breaks_down_propagates_and_arrests() {
 /// twin) against issue 9's criterion: ℓ and w(0) within 5 % and p(0) within 10 % of the universal
 /// solution at ≥ 8 of the outputs in [T/4, T], and ℓ and w(0) within 3 % of the lubrication run
 /// on the same mesh (`scenes/scene_b.toml`, interpolated in time) at those outputs; the lattice's
-/// limits; finite outputs. Measured (session 7, with the scene's tip bookkeeping): all 12
-/// within, ℓ +1.3 … +2.2 %, w(0) −0.5 … −1.1 %, p(0) −1.4 … +2.7 %; against the lubrication run
-/// ℓ −0.2 … −1.2 %, w(0) −0.7 … −1.6 %. (Its volume balance, 0.4–1.3 % over [T/4, T], 6.4 % at
-/// breakdown, is not asserted.)
+/// volume books within 0.5 % at every sample in [T/4, T]; the lattice's limits; finite outputs.
+/// Measured (session 10, `min_fluid_fraction = 0.01`): all 12 within, ℓ +1.5 … +3.2 %, w(0)
+/// −0.7 … −1.0 %, p(0) −2.9 … +1.9 %; against the lubrication run ℓ −0.4 … +0.0 %, w(0) −0.9 …
+/// −1.4 %; books −0.30 … −0.38 %.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
@@ -895,7 +897,7 @@ fn scene_b_lattice_follows_the_universal_solution_and_the_lubrication_run() {
         include_str!("../scenes/scene_b.toml"),
         include_str!("../scenes/scene_b_lattice.toml"),
         true,
-        None,
+        Some(0.005),
     );
 }
 
