@@ -794,9 +794,9 @@ fn assert_lattice_follows_references_with_dry_rock(
 /// geometry updated once a face vertex has moved 0.002 cells, except within 8 cells of the tips
 /// where it follows the faces at every step; the band grows with the crack) against the
 /// criterion of `scene_a_lattice_follows_the_lubrication_run`, its volume balance included.
-/// Measured (session 10, with the fixed band; the growing band's outputs agree within 0.02 %
-/// in ℓ and w(0)): ℓ +4.3 … +8.0 % (6 of 12 within 5 %), w(0) −1.7 … −2.6 %, p(0) −4.2 … +0.1 %
-/// of the universal solution; ℓ +0.1 … +1.7 %, w(0) −0.4 … −0.9 % of the lubrication run.
+/// Measured (session 10; 221 s with its twin): ℓ +4.3 … +8.0 % (6 of 12 within 5 %), w(0)
+/// −1.7 … −2.6 %, p(0) −4.1 … +1.9 % of the universal solution; ℓ +0.2 … +1.7 %, w(0) −0.4 …
+/// −0.8 % of the lubrication run; books +0.36 … +0.02 %; the band grew 5 times.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),

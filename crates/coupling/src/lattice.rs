@@ -1005,9 +1005,16 @@ impl LatticeFluid {
         ]
     }
     /// Absolute pressure (Pa) of the lattice cell that holds the physical point `p`; `None`
-    /// where that cell is fully solid or outside the grid (no fluid there).
+    /// where that cell is fully solid or outside the grid (no fluid there). Before the first
+    /// geometry update the lattice is all fluid at rest at the reference pressure, also where a
+    /// growing band ([`LatticeConfig::band_margin`]) has no cells yet.
     pub fn pressure_at(&self, p: [f64; 2]) -> Option<f64> {
         let lat = self.lattice.as_ref()?;
+        if self.faces.is_none() {
+            let r = self.cfg.region;
+            let inside = (0..2).all(|i| p[i] >= r.origin[i] && p[i] < r.origin[i] + r.size[i]);
+            return inside.then_some(self.cfg.reference_pressure);
+        }
         let q = self.to_lattice(p);
         if !(q[0] >= 0.0 && q[1] >= 0.0) {
             return None;

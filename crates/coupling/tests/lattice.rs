@@ -832,18 +832,16 @@ fn growing_band_follows_the_crack_and_matches_the_whole_region() {
         cfg.condensation = true;
         cfg.band_margin = margin;
         let mut f = LatticeFluid::new(cfg).unwrap();
+        // before the first geometry: all fluid at rest at the reference pressure, band or not
+        assert_eq!(f.pressure_at([6e-3, 1.03e-3]), Some(SIGMA0));
         let mut widths = vec![];
         for k in 0..steps {
             let (t0, t1) = (k as f64 * DT, (k + 1) as f64 * DT);
             let b = growing_slot(t1);
             let q = (crack_area(&b.cracks[0]) - crack_area(&growing_slot(t0).cracks[0])) / DT;
             f.update_geometry(&b, &step0()).unwrap();
-            if let Err(e) = f.advance(DT, q) {
-                panic!(
-                    "margin {margin} step {k}: {e:?} q {q} p {}",
-                    f.mean_pressure()
-                );
-            }
+            f.advance(DT, q)
+                .unwrap_or_else(|e| panic!("margin {margin}, step {k}: {e:?}"));
             widths.push(f.band().size[0]);
         }
         let loads = f.loads(&growing_slot(steps as f64 * DT)).unwrap();
@@ -865,16 +863,7 @@ fn growing_band_follows_the_crack_and_matches_the_whole_region() {
     assert!(w_whole.iter().all(|&w| (w - 12e-3).abs() < 1e-12));
     // the band starts at about a third of the region and grows in steps, never shrinking
     assert!(w_band[0] < 0.4 * 12e-3, "{}", w_band[0]);
-    let mut u = w_band.clone();
-    u.dedup();
-    assert!(
-        g_band >= 2,
-        "{g_band} growths {u:?} {:?}",
-        growing_slot(steps as f64 * DT).cracks[0]
-            .upper
-            .positions
-            .last()
-    );
+    assert!(g_band >= 2, "{g_band} growths");
     assert!(w_band.windows(2).all(|w| w[1] >= w[0]));
     assert!(*w_band.last().unwrap() > 2.0 * 4.5e-3);
     // nothing created or lost by the growth; the same books as the whole region

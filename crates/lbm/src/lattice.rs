@@ -899,12 +899,13 @@ impl<T: Real> Lattice<T> {
     ///
     /// ```
     /// use hydrofrac_lbm::{Config, Lattice, SolidObject};
-    /// let wall = |dx: f64| SolidObject::rectangle(-1.0, -1.0, 99.0, 2.0 + dx, [0.0; 2]).unwrap();
+    /// // a wall along the bottom two rows (it reaches past both grids)
+    /// let wall = || SolidObject::rectangle(-1.0, -1.0, 99.0, 2.0, [0.0; 2]).unwrap();
     /// let mut small: Lattice = Lattice::new(Config::new(8, 6, 0.8)).unwrap();
-    /// small.set_objects(vec![wall(0.0)]).unwrap();
+    /// small.set_objects(vec![wall()]).unwrap();
     /// small.set_equilibrium(|x, y| (1e-3 * (x + y) as f64, [0.0; 2]));
     /// let mut big: Lattice = Lattice::new(Config::new(12, 6, 0.8)).unwrap();
-    /// big.set_objects(vec![wall(0.0)]).unwrap();
+    /// big.set_objects(vec![wall()]).unwrap();
     /// let copy = big.copy_cells_from(&small, [4, 0]).unwrap();
     /// assert_eq!((copy.copied, copy.dropped), (8 * 4, 0));
     /// assert_eq!(big.cell_state(7, 3).unwrap().dp, small.cell_state(3, 3).unwrap().dp);
