@@ -795,8 +795,9 @@ fn assert_lattice_follows_references_with_dry_rock(
 /// where it follows the faces at every step; the band grows with the crack) against the
 /// criterion of `scene_a_lattice_follows_the_lubrication_run`, its volume balance included.
 /// Measured (session 10; 221 s with its twin): ℓ +4.3 … +8.0 % (6 of 12 within 5 %), w(0)
-/// −1.7 … −2.6 %, p(0) −4.1 … +1.9 % of the universal solution; ℓ +0.2 … +1.7 %, w(0) −0.4 …
-/// −0.8 % of the lubrication run; books +0.36 … +0.02 %; the band grew 5 times.
+/// −1.7 … −2.6 %, p(0) −4.1 … +1.9 % of the universal solution; ℓ +0.1 … +1.7 %, w(0) −0.4 …
+/// −0.9 % of the lubrication run (as the job prints them); books +0.36 … +0.02 %; the band grew
+/// 5 times.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
