@@ -297,9 +297,9 @@ pub struct LatticeConfig {
     /// Smallest fluid fraction of an active lattice cell, in [0, ½)
     /// (`hydrofrac_lbm::Config::min_fluid_fraction`; default
     /// `hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION`, rounding only): cells with less fluid are
-    /// fully solid. 0.01 keeps the cohesive zone's nearly closed, rattling faces out of the
-    /// fluid, whose links otherwise pump ≈ 1.7 % of the injected volume out of a KGD scene
-    /// (docs/validation/lattice.md §6, session 10).
+    /// fully solid. 0.005–0.01 keeps the cohesive zone's nearly closed, rattling faces out of
+    /// the fluid, whose links otherwise pump ≈ 1.7 % of the injected volume out of a KGD
+    /// scene (docs/validation/lattice.md §6, session 10).
     pub min_fluid_fraction: f64,
     /// Band growth (lattice cells, ≥ 0; default 0). 0: the lattice covers the whole
     /// [`Self::region`] from the start. > 0: it covers only the crack's faces' bounding box
