@@ -531,42 +531,29 @@ impl SceneSpec {
                 bound: "must be >= 1",
             });
         }
-        // (key, value, admissible, bound)
-        let lengths = [
-            (
-                "lattice.geometry_tolerance",
-                l.geometry_tolerance,
-                (0.0..=hydrofrac_coupling::lattice::MAX_GEOMETRY_TOLERANCE)
-                    .contains(&l.geometry_tolerance),
-                "must lie in [0, 0.5] cells",
-            ),
-            (
-                "lattice.tip_zone",
-                l.tip_zone,
-                l.tip_zone >= 0.0 && l.tip_zone.is_finite(),
-                "must be finite and >= 0 cells",
-            ),
-            (
-                "lattice.min_fluid_fraction",
-                l.min_fluid_fraction,
-                (0.0..0.5).contains(&l.min_fluid_fraction),
-                "must lie in [0, 0.5)",
-            ),
-            (
-                "lattice.band_margin",
-                l.band_margin,
-                l.band_margin >= 0.0 && l.band_margin.is_finite(),
-                "must be finite and >= 0 cells",
-            ),
-        ];
-        if let Some(&(key, value, _, bound)) = lengths.iter().find(|c| !c.2) {
-            return Err(SceneError::Parameter { key, value, bound });
-        }
-        if l.band_margin > 0.0 && l.gap_closure {
+        // the lattice adapter's own bounds, under this file's key
+        if let Err(hydrofrac_coupling::lattice::LatticeError::Config {
+            field,
+            value,
+            reason,
+        }) = hydrofrac_coupling::lattice::check_geometry_settings(
+            l.geometry_tolerance,
+            l.tip_zone,
+            l.min_fluid_fraction,
+            l.band_margin,
+            l.gap_closure,
+        ) {
+            let key = match field {
+                "geometry_tolerance" => "lattice.geometry_tolerance",
+                "tip_zone" => "lattice.tip_zone",
+                "min_fluid_fraction" => "lattice.min_fluid_fraction",
+                "band_margin" => "lattice.band_margin",
+                _ => "lattice",
+            };
             return Err(SceneError::Parameter {
-                key: "lattice.band_margin",
-                value: l.band_margin,
-                bound: "must be 0 with lattice.gap_closure (a growing band does not carry closed gaps)",
+                key,
+                value,
+                bound: reason,
             });
         }
         Ok(())

@@ -150,6 +150,62 @@ pub enum LatticeError {
 /// Largest [`LatticeConfig::geometry_tolerance`] (lattice cells): half a cell.
 pub const MAX_GEOMETRY_TOLERANCE: f64 = 0.5;
 
+/// Checks the geometry settings of a [`LatticeConfig`] (also used by scene files before a
+/// config exists): [`LatticeConfig::geometry_tolerance`] in [0, [`MAX_GEOMETRY_TOLERANCE`]]
+/// cells, [`LatticeConfig::tip_zone`] and [`LatticeConfig::band_margin`] finite and ≥ 0 cells,
+/// [`LatticeConfig::min_fluid_fraction`] in [0, ½), and no growing band with a gap closure.
+/// The error names the field ([`LatticeError::Config`]).
+pub fn check_geometry_settings(
+    geometry_tolerance: f64,
+    tip_zone: f64,
+    min_fluid_fraction: f64,
+    band_margin: f64,
+    gap_closure: bool,
+) -> Result<(), LatticeError> {
+    let cells = |v: f64| v >= 0.0 && v.is_finite();
+    // (field, value, admissible, bound)
+    let checks = [
+        (
+            "geometry_tolerance",
+            geometry_tolerance,
+            (0.0..=MAX_GEOMETRY_TOLERANCE).contains(&geometry_tolerance),
+            "must lie in [0, 0.5] cells",
+        ),
+        (
+            "tip_zone",
+            tip_zone,
+            cells(tip_zone),
+            "must be finite and >= 0 cells",
+        ),
+        (
+            "min_fluid_fraction",
+            min_fluid_fraction,
+            (0.0..0.5).contains(&min_fluid_fraction),
+            "must lie in [0, 0.5)",
+        ),
+        (
+            "band_margin",
+            band_margin,
+            cells(band_margin),
+            "must be finite and >= 0 cells",
+        ),
+        (
+            "band_margin",
+            band_margin,
+            band_margin == 0.0 || !gap_closure,
+            "must be 0 with a gap closure (a growing band does not carry closed gaps)",
+        ),
+    ];
+    match checks.iter().find(|c| !c.2) {
+        Some(&(field, value, _, reason)) => Err(LatticeError::Config {
+            field,
+            value,
+            reason,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Axis-aligned region of interest covered by the lattice (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Region {
@@ -492,47 +548,13 @@ impl LatticeConfig {
                 reason: "must be >= 1",
             });
         }
-        // (field, value, admissible, bound)
-        let lengths = [
-            (
-                "geometry_tolerance",
-                self.geometry_tolerance,
-                (0.0..=MAX_GEOMETRY_TOLERANCE).contains(&self.geometry_tolerance),
-                "must lie in [0, 0.5] cells",
-            ),
-            (
-                "tip_zone",
-                self.tip_zone,
-                self.tip_zone >= 0.0 && self.tip_zone.is_finite(),
-                "must be finite and >= 0 cells",
-            ),
-            (
-                "min_fluid_fraction",
-                self.min_fluid_fraction,
-                (0.0..0.5).contains(&self.min_fluid_fraction),
-                "must lie in [0, 0.5)",
-            ),
-            (
-                "band_margin",
-                self.band_margin,
-                self.band_margin >= 0.0 && self.band_margin.is_finite(),
-                "must be finite and >= 0 cells",
-            ),
-        ];
-        if let Some(&(field, value, _, reason)) = lengths.iter().find(|c| !c.2) {
-            return Err(LatticeError::Config {
-                field,
-                value,
-                reason,
-            });
-        }
-        if self.band_margin > 0.0 && self.gap_closure.is_some() {
-            return Err(LatticeError::Config {
-                field: "band_margin",
-                value: self.band_margin,
-                reason: "a growing band does not carry the gap closure's closed gaps: 0 with gap_closure",
-            });
-        }
+        check_geometry_settings(
+            self.geometry_tolerance,
+            self.tip_zone,
+            self.min_fluid_fraction,
+            self.band_margin,
+            self.gap_closure.is_some(),
+        )?;
         let excursion = self
             .expected_max_excursion
             .max((self.initial_pressure - self.reference_pressure).abs());
