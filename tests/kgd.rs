@@ -351,6 +351,18 @@ fn scene_a_opening_pressure_and_slopes_follow_the_universal_solution() {
     assert_slopes_and_balance(&s.name, &summary);
 }
 
+/// Scene A at the seed's lag clock (`scenes/scene_a_seed_lag.toml`: scene A with the fluid's
+/// cavitation floor at −8.11 kPa, so that T/t_om = 16.4 at T = 4 s as in the seed's G_c = 1 N/m
+/// case, t_om = E′²μ′/|p_cav|³) at the file's h = 1.11 mm against the universal solution at the
+/// scene's K: ℓ and w(0) within 3 %, p(0) within 5 % at ≥ 8 of the 12 outputs in [T/4, T], the
+/// slopes and the fluid balance ([`assert_scene_follows_universal_solution`]). Measured (session
+/// 11): ℓ −0.1 … −0.9 %, w(0) +1.0 … +1.2 %, p(0) +4.1 … +4.6 %, all 12 within (scene A's own
+/// −4.2 kPa floor, T/t_om = 2.3: ℓ +3.5 … +7.7 %); 20–30 s.
+#[test]
+fn scene_a_at_the_seed_lag_clock_follows_the_universal_solution() {
+    assert_scene_follows_universal_solution(include_str!("../scenes/scene_a_seed_lag.toml"));
+}
+
 /// Runs a shipped scene file and checks the criterion against the universal solution at
 /// the scene's K: ℓ and w(0) within 3 %, p(0) within 5 % at ≥ 8 of the outputs in [T/4, T];
 /// log–log slopes within 0.04, 0.04, 0.06 of 2/3, 1/3, −1/3; fluid balance 1e-6.
