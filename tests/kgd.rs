@@ -766,7 +766,7 @@ fn assert_lattice_follows_references(
 /// volume balance, the lattice's books within 0.5 % at every sample in [T/4, T]; the
 /// lattice's Mach and δp/p0 below its hard limits, no fluid in fully solid cells, finite
 /// outputs. ℓ against the universal solution is not asserted: at T = 4 s the lubrication run
-/// on this mesh is itself +3.5 … +7.7 % (the FEM and cohesive discretisation's, docs/validation.md),
+/// on this mesh is itself +3.5 … +7.7 % (the fluid lag's: T/t_om = 2.3, docs/validation.md session 11),
 /// and the lattice now follows it. Measured (session 10, `min_fluid_fraction = 0.005`): ℓ
 /// +4.0 … +8.0 % (6 of 12 within 5 %), w(0) −1.7 … −2.7 %, p(0) −4.2 … +0.2 % of the universal
 /// solution; ℓ +0.1 … +1.7 %, w(0) −0.4 … −0.9 % of the lubrication run; books +0.36 … −0.02 %.
