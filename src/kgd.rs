@@ -195,6 +195,10 @@ pub struct Sample {
     /// Lattice fluid: fluid of cells that closed with no active neighbour to take it (m²; NaN
     /// otherwise).
     pub lost: f64,
+    /// Lattice fluid: net volume the wall-volume corrections added (`lattice.wall_volume_correction`;
+    /// what the bounce-back links missed of the cells' change of fluid area; part of the
+    /// storage, not subtracted; m², 0 when off; NaN otherwise).
+    pub wall_correction: f64,
 }
 
 /// Opening and pressure along the crack at one time.
@@ -266,6 +270,9 @@ pub struct LatticeReport {
     pub storage: f64,
     /// At the end, ÷ injected volume: the vapour-filled lag added by the cavitation floor.
     pub cavitated: f64,
+    /// At the end, ÷ injected volume: the net wall-volume correction
+    /// (`lattice.wall_volume_correction`; 0 when off).
+    pub wall_correction: f64,
     /// Largest fluid in fully solid cells ÷ injected volume over the run.
     pub max_in_solid_cells: f64,
     /// Worst relative force and moment mismatch between the lattice's face forces and the
@@ -928,6 +935,7 @@ impl KgdScene {
             &mut smp.in_solid_cells,
             &mut smp.created,
             &mut smp.lost,
+            &mut smp.wall_correction,
         ] {
             *v = f64::NAN;
         }
@@ -986,6 +994,7 @@ impl KgdScene {
         smp.in_solid_cells = bal.in_solid_cells;
         smp.created = bal.created;
         smp.lost = bal.lost;
+        smp.wall_correction = bal.wall_correction;
         let inlet = p[ws];
         (p, inlet, front)
     }
@@ -1187,6 +1196,7 @@ impl KgdScene {
                 max_dp_over_p0: mon.max_dp_over_p0,
                 storage: per_injected(last.map_or(f64::NAN, |s| s.lattice_storage)),
                 cavitated: per_injected(last.map_or(f64::NAN, |s| s.cavitated)),
+                wall_correction: per_injected(last.map_or(f64::NAN, |s| s.wall_correction)),
                 max_in_solid_cells: self
                     .history
                     .iter()
@@ -1331,6 +1341,7 @@ impl KgdScene {
             "in_solid_cells_m2",
             "created_m2",
             "lost_m2",
+            "wall_correction_m2",
         ]);
         // reference columns: the universal solution while injecting, the arrest state
         // (ℓ_a, w(0), p; uniform pressure, Sneddon opening) after shut-in — the state the
@@ -1378,6 +1389,7 @@ impl KgdScene {
                 s.in_solid_cells,
                 s.created,
                 s.lost,
+                s.wall_correction,
             ])?;
         }
         h.write(&dir.join("history.csv"))?;
@@ -1745,6 +1757,7 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     cfg.condensation = l.condensation;
     cfg.conserve_opened_mass = l.conserve_opened_mass;
     cfg.conserve_closed_mass = l.conserve_closed_mass;
+    cfg.wall_volume_correction = l.wall_volume_correction;
     cfg.gap_closure = l.gap_closure.then(|| hydrofrac_lbm::GapClosure {
         gap_trt_magic: l.gap_closure_trt.then_some(hydrofrac_lbm::GAP_TRT_MAGIC),
         ..hydrofrac_lbm::GapClosure::default()
@@ -1860,8 +1873,8 @@ pub fn summary_table(s: &Summary) -> String {
     if let Some(l) = &s.lattice {
         out.push_str(&format!(
             "lattice {} x {} cells, dx = {:.3e} m, dt = {:.3e} s, tau = {}: max Mach {:.2e}, \
-             max |dp|/p0 {:.3}; at the end ÷ injected: storage {:+.2e}, cavitated (lag) {:.2e}; \
-             max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}; \
+             max |dp|/p0 {:.3}; at the end ÷ injected: storage {:+.2e}, cavitated (lag) {:.2e}, \
+             wall-volume correction {:+.2e}; max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}; \
              geometry updates {} full, {} tip zone, {} velocity only{}\n",
             l.grid.0,
             l.grid.1,
@@ -1872,6 +1885,7 @@ pub fn summary_table(s: &Summary) -> String {
             l.max_dp_over_p0,
             l.storage,
             l.cavitated,
+            l.wall_correction,
             l.max_in_solid_cells,
             l.worst_transfer.0,
             l.worst_transfer.1,

@@ -262,6 +262,10 @@ pub struct LatticeSpec {
     /// closing cell's vapour moves with its fluid
     /// (`hydrofrac_coupling::lattice::LatticeConfig::conserve_closed_mass`). Default `false`.
     pub conserve_closed_mass: bool,
+    /// Whether each lattice cell's mass follows its change of fluid area exactly, the
+    /// bounce-back links' miss added at every full geometry update
+    /// (`hydrofrac_coupling::lattice::LatticeConfig::wall_volume_correction`). Default `false`.
+    pub wall_volume_correction: bool,
     /// Whether the lattice is placed so that the crack line (y = 0) and the well (x = 0) lie
     /// at cell centres (`hydrofrac_coupling::lattice::Region::centred_on_cell`): a thin crack
     /// is then one row of cells holding both faces. Default `false`: the band's lower-left
@@ -286,6 +290,7 @@ impl Default for LatticeSpec {
             condensation: false,
             conserve_opened_mass: false,
             conserve_closed_mass: false,
+            wall_volume_correction: false,
             crack_on_cell_centres: false,
         }
     }

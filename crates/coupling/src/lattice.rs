@@ -329,6 +329,13 @@ pub struct LatticeConfig {
     /// [`VolumeBalance::lost`] then only what has no active cell that near). `false`
     /// (default): a sliver's fluid is lost, a closing cell's vapour becomes liquid.
     pub conserve_closed_mass: bool,
+    /// Whether each cell's mass follows its change of fluid area exactly
+    /// (`hydrofrac_lbm::Lattice::correct_wall_volume` after every full geometry update: the
+    /// difference between −p0 Δφ and what the cell's bounce-back links added, counted since the
+    /// last full update, is added to the cell; [`VolumeBalance::wall_correction`] books it).
+    /// The links alone miss the crack's change of area by up to 1 % in the FEM scenes, made as
+    /// the tips pass (hydrofrac docs/validation/lattice.md §8). `false` (default): links only.
+    pub wall_volume_correction: bool,
     /// Fewest cells one parallel task of a lattice step takes
     /// (`hydrofrac_lbm::Lattice::set_min_cells_per_task`; default
     /// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`): a crack band smaller than that is stepped
@@ -395,6 +402,7 @@ impl LatticeConfig {
             condensation: false,
             conserve_opened_mass: false,
             conserve_closed_mass: false,
+            wall_volume_correction: false,
             min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
             geometry_tolerance: 0.0,
             tip_zone: 0.0,
@@ -706,6 +714,12 @@ pub struct VolumeBalance {
     /// Fluid added by the cavitation floor ([`LatticeConfig::cavitation_pressure`]): the
     /// volume of the vapour-filled lag, not injected fluid.
     pub cavitated: f64,
+    /// Net volume the wall-volume corrections added ([`LatticeConfig::wall_volume_correction`]):
+    /// what the links missed of the cells' change of fluid area (part of the lattice's walls,
+    /// held in `storage`; reported, not subtracted).
+    pub wall_correction: f64,
+    /// Σ |correction| (volume) of [`Self::wall_correction`], cell by cell.
+    pub wall_correction_gross: f64,
 }
 
 impl VolumeBalance {
@@ -772,6 +786,8 @@ pub struct LatticeFluid {
     band: ([usize; 2], [usize; 2]),
     /// times the band grew ([`LatticeConfig::band_margin`])
     band_growths: u64,
+    /// wall-volume corrections (net, gross; Σδp units) of [`LatticeConfig::wall_volume_correction`]
+    wall: (f64, f64),
 }
 
 /// Vertices of the two face polygons at a full geometry update (lattice units) and their first
@@ -850,6 +866,7 @@ impl LatticeFluid {
             tip_updates: 0,
             band: ([0, 0], size),
             band_growths: 0,
+            wall: (0.0, 0.0),
         })
     }
 
@@ -955,6 +972,9 @@ impl LatticeFluid {
                 .collect::<Result<Vec<_>, _>>()?;
             let upd = lat.set_objects(objects)?;
             self.created += upd.mass_created;
+            if self.cfg.wall_volume_correction {
+                lat.track_wall_volume();
+            }
             let copy = lat.copy_cells_from(&old, d)?;
             self.lost += copy.mass_dropped;
             if let Some(f) = self.frame.as_mut() {
@@ -1170,6 +1190,8 @@ impl LatticeFluid {
             lost: self.lost / P0 * dx2,
             in_solid_cells: lat.fluid_in_solid_cells() / P0 * dx2,
             cavitated: self.cavitated / P0 * dx2,
+            wall_correction: self.wall.0 / P0 * dx2,
+            wall_correction_gross: self.wall.1 / P0 * dx2,
         }
     }
 
@@ -1485,15 +1507,20 @@ impl FluidModel for LatticeFluid {
                 .units
                 .pressure_to_lattice(self.cfg.initial_pressure - self.cfg.reference_pressure);
             self.record_full_update(&up, &lo);
+            let track = self.cfg.wall_volume_correction;
             let lat = self.lat_mut();
             lat.set_objects(vec![up, lo])?;
             lat.set_equilibrium(|_, _| (dp0, [0.0, 0.0]));
+            if track {
+                lat.track_wall_volume();
+            }
             self.mass0 = self.lattice().total_mass();
             self.v0 = crack_area(&c);
             self.faces = Some(c);
             self.check_limits()?;
             self.evaluate_forces()?;
         } else {
+            let mut full = false;
             let [mu, ml] = if let Some([hu, hl]) = self.hold_outside_tip_zone(&up, &lo)? {
                 // the faces outside the tip zone moved less than the tolerance: the tip zone's
                 // vertices move, the rest keep their cells; new wall velocities everywhere
@@ -1510,11 +1537,19 @@ impl FluidModel for LatticeFluid {
                 return Ok(());
             } else {
                 self.record_full_update(&up, &lo);
+                full = true;
                 [up, lo]
             };
             let upd = self.lat_mut().update_objects(vec![(0, mu), (1, ml)])?;
             self.created += upd.mass_created;
             self.lost += upd.mass_lost;
+            if full && self.cfg.wall_volume_correction {
+                // every cell's fluid fraction is now current: its mass follows it
+                let c = self.lat_mut().correct_wall_volume()?;
+                self.wall.0 += c.net;
+                self.wall.1 += c.gross;
+                self.lost += c.lost;
+            }
             self.faces = Some(c);
             // the crack grew or shrank: the per-segment forces of the last step belong to the
             // old faces; evaluate them on the new ones so that `loads` matches the geometry

@@ -807,6 +807,20 @@ fn growing_slot(t: f64) -> SolidBoundary {
     }
 }
 
+/// The lattice of the [`growing_slot`] tests: the tip bookkeeping of the scenes, the fluid
+/// lagging behind the tips as in a scene (the floor holds it 1.5 kPa below σ0), and a band
+/// margin (cells; 0 = the whole region).
+fn growing_slot_config(region: Region, margin: f64) -> LatticeConfig {
+    let mut cfg = config(region);
+    cfg.expected_max_speed = 0.06;
+    cfg.conserve_opened_mass = true;
+    cfg.conserve_closed_mass = true;
+    cfg.cavitation_pressure = Some(SIGMA0 - 1500.0);
+    cfg.condensation = true;
+    cfg.band_margin = margin;
+    cfg
+}
+
 /// Issue 9's band that grows with the crack: a crack-like slot that opens and lengthens from
 /// 1 to 4.5 mm half-length (10 to 45 cells) with the matching injection, once on the whole
 /// 120-cell region and once on a band that follows it (`band_margin` = 4 cells). The band
@@ -823,15 +837,7 @@ fn growing_band_follows_the_crack_and_matches_the_whole_region() {
     };
     let steps = 7000;
     let run = |margin: f64| {
-        let mut cfg = config(region);
-        cfg.expected_max_speed = 0.06;
-        cfg.conserve_opened_mass = true;
-        cfg.conserve_closed_mass = true;
-        // the fluid lags behind the tips as in a scene: the floor holds it 1.5 kPa below σ0
-        cfg.cavitation_pressure = Some(SIGMA0 - 1500.0);
-        cfg.condensation = true;
-        cfg.band_margin = margin;
-        let mut f = LatticeFluid::new(cfg).unwrap();
+        let mut f = LatticeFluid::new(growing_slot_config(region, margin)).unwrap();
         // before the first geometry: all fluid at rest at the reference pressure, band or not
         assert_eq!(f.pressure_at([6e-3, 1.03e-3]), Some(SIGMA0));
         let mut widths = vec![];
@@ -897,4 +903,64 @@ fn growing_band_follows_the_crack_and_matches_the_whole_region() {
     for (a, b) in t_band.iter().zip(&t_whole) {
         assert!((a[0] - b[0]).abs() <= 1e-9 * tmax && (a[1] - b[1]).abs() <= 1e-9 * tmax);
     }
+}
+
+/// `LatticeConfig::wall_volume_correction` on the growing slot of
+/// `growing_band_follows_the_crack_and_matches_the_whole_region`: without it the links miss the
+/// slot's change of area (the stations inserted next to the tips add area that no wall
+/// velocity swept: a balance residual of 7.2 % of the injected volume); with it every cell's
+/// mass follows its fluid area, so the residual is only the difference between the faces'
+/// polygon area and the cells' fluid fractions (2.1e-4 of the injected volume measured;
+/// asserted below 1e-3), the same on the whole region and on a band that grows twice (the
+/// books are carried into the larger band, 1e-9), and the correction booked is the residual
+/// it removed (within 20 %: the runs differ after the first correction).
+#[test]
+fn wall_volume_correction_closes_the_books_of_a_growing_slot() {
+    let region = Region {
+        origin: [0.0, 0.0],
+        size: [12e-3, 2.1e-3],
+    };
+    let steps = 7000;
+    let run = |margin: f64, correct: bool| {
+        let mut cfg = growing_slot_config(region, margin);
+        cfg.wall_volume_correction = correct;
+        let mut f = LatticeFluid::new(cfg).unwrap();
+        for k in 0..steps {
+            let (t0, t1) = (k as f64 * DT, (k + 1) as f64 * DT);
+            let b = growing_slot(t1);
+            let q = (crack_area(&b.cracks[0]) - crack_area(&growing_slot(t0).cracks[0])) / DT;
+            f.update_geometry(&b, &step0()).unwrap();
+            f.advance(DT, q).unwrap();
+        }
+        (f.balance(), f.band_growths())
+    };
+    let (plain, _) = run(0.0, false);
+    let (whole, _) = run(0.0, true);
+    let (band, growths) = run(4.0, true);
+    let rel = |b: &hydrofrac_coupling::lattice::VolumeBalance| b.residual() / b.injected;
+    println!(
+        "growing slot: residual ÷ injected {:.3e} links only, {:.3e} corrected (band {:.3e}, {growths} growths); correction {:.3e}",
+        rel(&plain),
+        rel(&whole),
+        rel(&band),
+        whole.wall_correction / whole.injected
+    );
+    assert_eq!(plain.wall_correction, 0.0);
+    assert!(rel(&plain).abs() > 1e-2, "{plain:?}");
+    assert!(growths >= 2);
+    for b in [&whole, &band] {
+        assert!(rel(b).abs() < 1e-3, "{b:?}");
+    }
+    assert!(
+        (rel(&band) - rel(&whole)).abs() < 1e-9,
+        "{band:?} vs {whole:?}"
+    );
+    // what the correction added is what the links missed (the runs differ after the first
+    // correction, so to the size of the residual, not round-off)
+    assert!(
+        (whole.wall_correction - plain.residual()).abs() < 0.2 * plain.residual().abs(),
+        "{} vs {}",
+        whole.wall_correction,
+        plain.residual()
+    );
 }

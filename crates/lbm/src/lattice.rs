@@ -357,6 +357,31 @@ pub struct GeometryUpdate {
     pub mass_lost: f64,
 }
 
+/// What one [`Lattice::correct_wall_volume`] did (Σ δp units, like [`Lattice::total_mass`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WallVolumeCorrection {
+    /// Net mass added: −p0 × (the cells' change of fluid fraction) − (what their bounce-back
+    /// links added), summed over the lattice.
+    pub net: f64,
+    /// Σ |correction| over the cells.
+    pub gross: f64,
+    /// Corrections of cells that are now fully solid with no active neighbour (not applied).
+    pub lost: f64,
+}
+
+/// The links' mass and the fluid fractions of [`Lattice::track_wall_volume`].
+#[derive(Debug, Clone, Default)]
+struct WallVolume {
+    /// per cell, the fluid fraction at the last correction
+    phi: Vec<f64>,
+    /// per cell, the mass its bounce-back links added since the last correction
+    link: Vec<f64>,
+    /// per cell with links, the mass they add per step (the links now in the plan)
+    rate: Vec<(u32, f64)>,
+    /// the step up to which `link` is counted
+    step: u64,
+}
+
 /// What [`Lattice::copy_cells_from`] carried over (cell counts; fluid in Σ δp units, like
 /// [`Lattice::total_mass`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -412,6 +437,8 @@ pub struct Lattice<T: Real = f64> {
     /// per cell, the vapour (cavitation fill not yet condensed, Σδp units) of
     /// [`Lattice::apply_cavitation_reversible`]; empty until first used
     vapour: Vec<f64>,
+    /// [`Lattice::track_wall_volume`]'s books; `None` until asked for
+    wall: Option<Box<WallVolume>>,
 }
 
 fn normal(side: usize) -> [i32; 2] {
@@ -550,6 +577,7 @@ impl<T: Real> Lattice<T> {
             col_edges: Vec::new(),
             sources: BTreeMap::new(),
             vapour: Vec::new(),
+            wall: None,
             plan: vec![RowPlan::default(); cfg.ny],
             gen_index: vec![NONE; n],
             mark: Vec::new(),
@@ -872,6 +900,13 @@ impl<T: Real> Lattice<T> {
 
     /// Replaces all solid objects and recomputes the solid fractions of every cell.
     pub fn set_objects(&mut self, objects: Vec<SolidObject>) -> Result<GeometryUpdate, LbmError> {
+        self.wall_flush();
+        let r = self.set_objects_inner(objects);
+        self.wall_rates();
+        r
+    }
+
+    fn set_objects_inner(&mut self, objects: Vec<SolidObject>) -> Result<GeometryUpdate, LbmError> {
         self.objects = objects;
         self.col_edges = self
             .objects
@@ -895,7 +930,10 @@ impl<T: Real> Lattice<T> {
     /// (hydrofrac-coupling's `LatticeConfig::band_margin`): a larger lattice over the same
     /// cells, its objects set first ([`Self::set_objects`], the same polygons shifted by the
     /// offset), then the state copied — bit for bit, so that a cell active in both lattices
-    /// steps exactly as it would have. Sources are not copied (set them again).
+    /// steps exactly as it would have. Sources are not copied (set them again). When both
+    /// keep wall-volume books ([`Self::track_wall_volume`]; start them here before the copy),
+    /// the copied cells take `other`'s: their fluid fractions at its last correction and the
+    /// links' mass since.
     ///
     /// ```
     /// use hydrofrac_lbm::{Config, Lattice, SolidObject};
@@ -970,6 +1008,24 @@ impl<T: Real> Lattice<T> {
             }
         }
         self.step = other.step;
+        if let (Some(w), Some(ow)) = (self.wall.as_mut(), other.wall.as_ref()) {
+            // the wall-volume books of the copied cells, with the links' mass not yet counted
+            let n = (other.step - ow.step) as f64;
+            let mut link = ow.link.clone();
+            for &(c, r) in &ow.rate {
+                link[c as usize] += r * n;
+            }
+            for y in 0..ony {
+                for x in 0..onx {
+                    let (src, dst) = (y * onx + x, (y + offset[1]) * nx + x + offset[0]);
+                    w.phi[dst] = ow.phi[src];
+                    w.link[dst] = link[src];
+                }
+            }
+        }
+        if let Some(w) = self.wall.as_mut() {
+            w.step = self.step;
+        }
         Ok(out)
     }
 
@@ -1015,6 +1071,17 @@ impl<T: Real> Lattice<T> {
         k: usize,
         velocities: &[[f64; 2]],
     ) -> Result<(), LbmError> {
+        self.wall_flush();
+        let r = self.update_object_velocities_inner(k, velocities);
+        self.wall_rates();
+        r
+    }
+
+    fn update_object_velocities_inner(
+        &mut self,
+        k: usize,
+        velocities: &[[f64; 2]],
+    ) -> Result<(), LbmError> {
         let err = |reason| LbmError::Geometry { object: k, reason };
         let Some(obj) = self.objects.get_mut(k) else {
             return Err(err("no such object"));
@@ -1054,6 +1121,16 @@ impl<T: Real> Lattice<T> {
     /// near all moved edges are recomputed together and every touched row plan is rebuilt
     /// once. An object listed twice takes its last shape.
     pub fn update_objects(
+        &mut self,
+        moves: Vec<(usize, SolidObject)>,
+    ) -> Result<GeometryUpdate, LbmError> {
+        self.wall_flush();
+        let r = self.update_objects_inner(moves);
+        self.wall_rates();
+        r
+    }
+
+    fn update_objects_inner(
         &mut self,
         moves: Vec<(usize, SolidObject)>,
     ) -> Result<GeometryUpdate, LbmError> {
@@ -1993,6 +2070,158 @@ impl<T: Real> Lattice<T> {
             }
         }
         fl
+    }
+
+    /// Starts the wall-volume books of [`Self::correct_wall_volume`]: from now on the mass
+    /// the bounce-back links add to each cell is counted, and each cell's fluid fraction is
+    /// remembered. Costs nothing per step (the links' rates change only with the geometry);
+    /// each geometry update then walks the cells with links once.
+    pub fn track_wall_volume(&mut self) {
+        let phi = self.fluid_fractions();
+        let n = phi.len();
+        self.wall = Some(Box::new(WallVolume {
+            phi,
+            link: vec![0.0; n],
+            rate: Vec::new(),
+            step: self.step,
+        }));
+        self.wall_rates();
+    }
+
+    /// Volume-consistent moving walls (a geometric conservation law for the cells the faces
+    /// cross). The bounce-back links of a moving wall add 2 w_α ρ0 c_α·v to the cell per step;
+    /// summed over a flat wall that is exactly the volume the wall sweeps, but where a wall
+    /// crosses a cell obliquely, near a crack tip or where two walls share a cell, the links
+    /// sample the wall velocity at a few points and their sum differs from the cell's change
+    /// of fluid area. This sets, for every cell since the last call (or
+    /// [`Self::track_wall_volume`]), the mass its walls gave it to exactly −p0 Δφ (φ its fluid
+    /// fraction, p0 = 1/3): the difference from what its links added is added to the cell at
+    /// rest (p_α += w_α m), or, for a cell now fully solid, shared among its active
+    /// neighbours. The links keep the momentum exchange; the mass then follows the geometry.
+    /// Call it where the fluid fractions are up to date everywhere (after a full geometry
+    /// update), not between partial ones.
+    ///
+    /// Errors ([`LbmError::InvalidParameter`]): the books were not started.
+    pub fn correct_wall_volume(&mut self) -> Result<WallVolumeCorrection, LbmError> {
+        if self.wall.is_none() {
+            return Err(LbmError::InvalidParameter {
+                name: "wall volume",
+                value: 0.0,
+                reason: "call track_wall_volume first",
+            });
+        }
+        self.wall_flush();
+        let phi = self.fluid_fractions();
+        let mut w = self.wall.take().expect("checked above");
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let mut out = WallVolumeCorrection::default();
+        for c in 0..nx * ny {
+            let m = -P0 * (phi[c] - w.phi[c]) - w.link[c];
+            w.link[c] = 0.0;
+            if m == 0.0 {
+                continue;
+            }
+            out.net += m;
+            out.gross += m.abs();
+            let (x, y) = (c % nx, c / nx);
+            if self.kind[c] != kind::SOLID {
+                self.add_at_rest(x, y, m);
+                continue;
+            }
+            let mut nb = [(0usize, 0usize); 8];
+            let mut k = 0;
+            for (dx, dy) in [
+                (-1i64, -1i64),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
+                let (xn, yn) = (x as i64 + dx, y as i64 + dy);
+                if xn >= 0 && yn >= 0 && (xn as usize) < nx && (yn as usize) < ny {
+                    let (xn, yn) = (xn as usize, yn as usize);
+                    if self.kind[yn * nx + xn] != kind::SOLID {
+                        nb[k] = (xn, yn);
+                        k += 1;
+                    }
+                }
+            }
+            if k == 0 {
+                out.lost += m;
+                continue;
+            }
+            for &(xn, yn) in &nb[..k] {
+                self.add_at_rest(xn, yn, m / k as f64);
+            }
+        }
+        w.phi = phi;
+        self.wall = Some(w);
+        Ok(out)
+    }
+
+    /// p_α += w_α m in cell (x, y).
+    fn add_at_rest(&mut self, x: usize, y: usize, m: f64) {
+        for a in 0..9 {
+            let i = self.idx(x, y, a);
+            self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * m);
+        }
+    }
+
+    /// Fluid fraction 1 − Σε of every cell (0 for fully solid cells).
+    fn fluid_fractions(&self) -> Vec<f64> {
+        let nx = self.cfg.nx;
+        (0..nx * self.cfg.ny)
+            .map(|c| match self.kind[c] {
+                kind::SOLID => 0.0,
+                kind::FLUID => 1.0,
+                _ => (1.0 - self.solid_fraction(c % nx, c / nx)).clamp(0.0, 1.0),
+            })
+            .collect()
+    }
+
+    /// Counts the links' mass up to now ([`Self::track_wall_volume`]).
+    fn wall_flush(&mut self) {
+        let step = self.step;
+        if let Some(w) = self.wall.as_mut() {
+            let n = (step - w.step) as f64;
+            if n > 0.0 {
+                for &(c, r) in &w.rate {
+                    w.link[c as usize] += r * n;
+                }
+            }
+            w.step = step;
+        }
+    }
+
+    /// The links' mass per step per cell, from the plan ([`Self::track_wall_volume`]).
+    fn wall_rates(&mut self) {
+        if self.wall.is_none() {
+            return;
+        }
+        let nx = self.cfg.nx;
+        let mut rate = Vec::new();
+        for (y, row) in self.plan.iter().enumerate() {
+            for gc in &row.cells {
+                let ls = &row.links[gc.links.0 as usize..gc.links.1 as usize];
+                if ls.is_empty() {
+                    continue;
+                }
+                let r: f64 = ls
+                    .iter()
+                    .map(|l| {
+                        let a = l.dir as usize;
+                        2.0 * W[a] * (E[a][0] as f64 * l.v[0] + E[a][1] as f64 * l.v[1])
+                    })
+                    .sum();
+                rate.push(((y * nx + gc.x as usize) as u32, r));
+            }
+        }
+        if let Some(w) = self.wall.as_mut() {
+            w.rate = rate;
+        }
     }
 
     /// Total fluid mass Σ δp over active cells (stored post-collision populations).

@@ -109,7 +109,7 @@ pub use lattice::{
     Bc, CLOSED_MASS_REACH, CellCopy, CellState, ClosedGap, Collision, Config,
     DEFAULT_MIN_CELLS_PER_TASK, DEFAULT_MIN_FLUID_FRACTION, Fields, GAP_TRT_MAGIC, GapClosure,
     GeometryUpdate, Lattice, ObjectForce, Real, RunSummary, Side, SolidOperator, SolidShare,
-    Weighting, kind, weight,
+    WallVolumeCorrection, Weighting, kind, weight,
 };
 pub use units::{LimitReport, Limits, TimeStep, Units, Warning, check_limits};
 

@@ -223,3 +223,134 @@ fn tapered_slot_below_one_cell_is_measured() {
         assert!((fr - 1.0).abs() < 0.07, "w1 {w1}: load ratio {fr}");
     }
 }
+
+/// The two faces of a lens-shaped crack along y = `ym` at (lattice) step `k`: opening
+/// w(x) = w0 √(1 − ((x − xc)/L)²) with w0 and L growing in time (the tips cross cells), face
+/// stations every 2 cells, velocities the chord to the next step's positions.
+fn lens_faces(nx: usize, ny: usize, k: u64) -> [SolidObject; 2] {
+    let (xc, ym) = (nx as f64 / 2.0, ny as f64 / 2.0 + 0.5);
+    let at = |k: f64| {
+        let (w0, l) = (0.2 + 2e-3 * k, 14.0 + 0.02 * k);
+        let xs: Vec<f64> = (0..=nx / 2 + 1).map(|i| -1.0 + 2.0 * i as f64).collect();
+        let w: Vec<f64> = xs
+            .iter()
+            .map(|x| w0 * (1.0 - ((x - xc) / l).powi(2)).max(0.0).sqrt())
+            .collect();
+        (xs, w)
+    };
+    let ((xs, w), (_, w1)) = (at(k as f64), at(k as f64 + 1.0));
+    let (l, r, t, b) = (xs[0], *xs.last().unwrap(), ny as f64 + 1.0, -1.0);
+    let face = |sign: f64| -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let p: Vec<[f64; 2]> = xs
+            .iter()
+            .zip(&w)
+            .map(|(&x, &wi)| [x, ym + sign * wi / 2.0])
+            .collect();
+        let v: Vec<[f64; 2]> = w
+            .iter()
+            .zip(&w1)
+            .map(|(a, b)| [0.0, sign * (b - a) / 2.0])
+            .collect();
+        (p, v)
+    };
+    let (mut pu, mut vu) = face(1.0);
+    pu.extend([[r, t], [l, t]]);
+    vu.extend([[0.0; 2]; 2]);
+    let (pl, vl) = face(-1.0);
+    let (mut pl, mut vl): (Vec<_>, Vec<_>) = (
+        pl.into_iter().rev().collect(),
+        vl.into_iter().rev().collect(),
+    );
+    pl.extend([[l, b], [r, b]]);
+    vl.extend([[0.0; 2]; 2]);
+    // lower polygon: right to left along the face, then the bottom corners
+    let lower = {
+        let mut p = vec![[r, b], [l, b]];
+        let mut v = vec![[0.0; 2]; 2];
+        let n = pl.len() - 2;
+        p.splice(1..1, pl[..n].iter().rev().copied());
+        v.splice(1..1, vl[..n].iter().rev().copied());
+        SolidObject::new(p, v).unwrap()
+    };
+    [SolidObject::new(pu, vu).unwrap(), lower]
+}
+
+/// Σ fluid fraction of the lattice (1 − Σε over the active cells).
+fn fluid_area(lat: &Lattice) -> f64 {
+    let mut s = 0.0;
+    for y in 0..lat.ny() {
+        for x in 0..lat.nx() {
+            if lat.cell_kind(x, y) != kind::SOLID {
+                s += 1.0 - lat.solid_fraction(x, y);
+            }
+        }
+    }
+    s
+}
+
+/// A lens-shaped crack that opens and lengthens (its tips cross 12 columns, its faces cross
+/// rows, both faces share the cells near the tips), its faces moved every step. Cell by cell
+/// its bounce-back links do not carry the cells' change of fluid area (they sample the face
+/// velocity at a few points of faces whose opening varies steeply near the tips; here the
+/// differences cancel over the crack to 6e-5 of its change of area, in the FEM scenes they do
+/// not, hydrofrac docs/validation/lattice.md §8); with the wall-volume books
+/// ([`Lattice::correct_wall_volume`] after every update) the corrections, Σ|m|/p0 = 1.5 % of
+/// the change of area (asserted > 0.1 %), make the lattice's mass change −p0 times its
+/// change of fluid area to round-off (1e-9 of it), and the state stays finite.
+#[test]
+fn wall_volume_books_make_the_mass_follow_the_fluid_area_of_an_opening_crack() {
+    let (nx, ny, steps) = (64, 20, 600u64);
+    let run = |correct: bool| {
+        let mut cfg = Config::new(nx, ny, 0.8);
+        cfg.conserve_opened_mass = true;
+        cfg.conserve_closed_mass = true;
+        let mut lat: Lattice = Lattice::new(cfg).unwrap();
+        lat.set_objects(lens_faces(nx, ny, 0).into()).unwrap();
+        if correct {
+            lat.track_wall_volume();
+        }
+        let (m0, a0) = (lat.total_mass(), fluid_area(&lat));
+        let (mut lost, mut gross) = (0.0, 0.0);
+        for k in 0..steps {
+            let [u, l] = lens_faces(nx, ny, k);
+            let up = lat.update_objects(vec![(0, u), (1, l)]).unwrap();
+            lost += up.mass_lost - up.mass_created;
+            if correct {
+                let c = lat.correct_wall_volume().unwrap();
+                lost += c.lost;
+                gross += c.gross;
+            }
+            lat.step().unwrap();
+        }
+        let [u, l] = lens_faces(nx, ny, steps);
+        lost += lat.update_objects(vec![(0, u), (1, l)]).unwrap().mass_lost;
+        if correct {
+            let c = lat.correct_wall_volume().unwrap();
+            lost += c.lost;
+        }
+        let dm = lat.total_mass() - m0 + lost;
+        let da = fluid_area(&lat) - a0;
+        let finite = lat.fields().dp.iter().all(|p| p.is_finite());
+        (dm, da, gross, finite)
+    };
+    let (dm, da, _, finite) = run(false);
+    assert!(finite);
+    let plain = (dm / (1.0 / 3.0) + da).abs() / da;
+    let (dm, da, gross, finite) = run(true);
+    let booked = (dm / (1.0 / 3.0) + da).abs() / da;
+    println!(
+        "lens crack: area +{da:.3} cells², links alone off by {plain:.3e}, with the books {booked:.3e} (corrections Σ|m| / p0 = {:.3})",
+        gross * 3.0
+    );
+    assert!(da > 20.0, "the crack must open: {da}");
+    assert!(
+        gross * 3.0 > 1e-3 * da,
+        "the links should miss the cells' areas: Σ|m|/p0 = {:.3e}",
+        gross * 3.0
+    );
+    assert!(
+        booked < 1e-9,
+        "mass change vs −p0 Δ(fluid area): {booked:.3e}"
+    );
+    assert!(finite);
+}
