@@ -547,6 +547,7 @@ impl SceneSpec {
             l.min_fluid_fraction,
             l.band_margin,
             l.gap_closure,
+            l.wall_volume_correction,
         ) {
             let key = match field {
                 "geometry_tolerance" => "lattice.geometry_tolerance",

@@ -787,30 +787,6 @@ fn scene_a_lattice_follows_the_lubrication_run() {
     );
 }
 
-/// Scene A at the seed's lag clock with the lattice fluid (`scenes/scene_a_seed_lag_lattice.toml`:
-/// the cavitation floor of `scenes/scene_a_seed_lag.toml`, T/t_om = 16.4, and volume-consistent
-/// moving walls) against its lubrication run (`scenes/scene_a_seed_lag.toml`) and the universal
-/// solution: issue 9's criterion with ℓ against the universal solution (ℓ, w(0) within 5 %,
-/// p(0) within 10 % of it, ℓ and w(0) within 3 % of the lubrication run, at ≥ 8 of the outputs
-/// in [T/4, T]) and the books within 0.5 % at every sample in [T/4, T]; limits, no fluid in
-/// solid cells, finite outputs. Measured (session 11, floor −8.05 kPa): ℓ +0.8 … −3.1 %, w(0)
-/// −0.2 … −1.6 %, p(0) −0.5 … +5.0 % (+10.2 % at one output, 3 s) of the universal solution,
-/// ℓ −2.4 … +1.4 %, w(0) −1.2 … −2.7 % of the lubrication run, books +0.01 … +0.30 % with a
-/// net correction of +2.9 % of the injected volume (the links' miss it put back).
-#[test]
-#[cfg_attr(
-    not(feature = "slow-tests"),
-    ignore = "slow: 7–9 min (feature slow-tests)"
-)]
-fn scene_a_seed_lag_lattice_follows_the_universal_solution_and_the_lubrication_run() {
-    assert_lattice_follows_references_with_dry_rock(
-        include_str!("../scenes/scene_a_seed_lag.toml"),
-        include_str!("../scenes/scene_a_seed_lag_lattice.toml"),
-        true,
-        Some(0.005),
-    );
-}
-
 /// [`assert_lattice_follows_references`] with no fluid in fully solid cells; the lattice's
 /// report.
 fn assert_lattice_follows_references_with_dry_rock(

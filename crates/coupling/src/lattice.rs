@@ -81,6 +81,13 @@
 //! out of the books by T, and 0.005 keeps the balance within 0.5 %
 //! (docs/validation/lattice.md §6).
 //!
+//! **Volume-consistent walls** ([`LatticeConfig::wall_volume_correction`], with full geometry
+//! updates at every step): the bounce-back links sample the face velocity at a few points, so
+//! cell by cell their mass misses the cell's change of fluid area, most where both faces cross
+//! one cell at a tip; at every full update each cell gets the difference
+//! (`hydrofrac_lbm::Lattice::correct_wall_volume`), booked in [`VolumeBalance::wall_correction`]
+//! (docs/validation/lattice.md §8).
+//!
 //! Not done yet (issue 9): several cracks (only one is a fluid path; other cracks are rock), a
 //! half (symmetry-plane) model, a sub-grid correction of the tip flux.
 //!
@@ -153,7 +160,8 @@ pub const MAX_GEOMETRY_TOLERANCE: f64 = 0.5;
 /// Checks the geometry settings of a [`LatticeConfig`] (also used by scene files before a
 /// config exists): [`LatticeConfig::geometry_tolerance`] in [0, [`MAX_GEOMETRY_TOLERANCE`]]
 /// cells, [`LatticeConfig::tip_zone`] and [`LatticeConfig::band_margin`] finite and ≥ 0 cells,
-/// [`LatticeConfig::min_fluid_fraction`] in [0, ½), and no growing band with a gap closure.
+/// [`LatticeConfig::min_fluid_fraction`] in [0, ½), no growing band with a gap closure, and no
+/// geometry tolerance with [`LatticeConfig::wall_volume_correction`].
 /// The error names the field ([`LatticeError::Config`]).
 pub fn check_geometry_settings(
     geometry_tolerance: f64,
@@ -161,6 +169,7 @@ pub fn check_geometry_settings(
     min_fluid_fraction: f64,
     band_margin: f64,
     gap_closure: bool,
+    wall_volume_correction: bool,
 ) -> Result<(), LatticeError> {
     let cells = |v: f64| v >= 0.0 && v.is_finite();
     // (field, value, admissible, bound)
@@ -194,6 +203,13 @@ pub fn check_geometry_settings(
             band_margin,
             band_margin == 0.0 || !gap_closure,
             "must be 0 with a gap closure (a growing band does not carry closed gaps)",
+        ),
+        (
+            "geometry_tolerance",
+            geometry_tolerance,
+            geometry_tolerance == 0.0 || !wall_volume_correction,
+            "must be 0 with the wall-volume correction (its corrections would come in lumps at \
+             the full updates: scene A's ℓ −11 %)",
         ),
     ];
     match checks.iter().find(|c| !c.2) {
@@ -334,7 +350,9 @@ pub struct LatticeConfig {
     /// difference between −p0 Δφ and what the cell's bounce-back links added, counted since the
     /// last full update, is added to the cell; [`VolumeBalance::wall_correction`] books it).
     /// The links alone miss the crack's change of area by up to 1 % in the FEM scenes, made as
-    /// the tips pass (hydrofrac docs/validation/lattice.md §8). `false` (default): links only.
+    /// the tips pass (hydrofrac docs/validation/lattice.md §8). Needs a full geometry update
+    /// at every step ([`Self::geometry_tolerance`] = 0, a typed error otherwise).
+    /// `false` (default): links only.
     pub wall_volume_correction: bool,
     /// Fewest cells one parallel task of a lattice step takes
     /// (`hydrofrac_lbm::Lattice::set_min_cells_per_task`; default
@@ -562,6 +580,7 @@ impl LatticeConfig {
             self.min_fluid_fraction,
             self.band_margin,
             self.gap_closure.is_some(),
+            self.wall_volume_correction,
         )?;
         let excursion = self
             .expected_max_excursion

@@ -955,6 +955,18 @@ fn wall_volume_correction_closes_the_books_of_a_growing_slot() {
         (rel(&band) - rel(&whole)).abs() < 1e-9,
         "{band:?} vs {whole:?}"
     );
+    // with a geometry tolerance the corrections would come in lumps at the full updates: a
+    // typed error naming the tolerance
+    let mut cfg = growing_slot_config(region, 0.0);
+    cfg.wall_volume_correction = true;
+    cfg.geometry_tolerance = 0.002;
+    assert!(matches!(
+        LatticeFluid::new(cfg),
+        Err(LatticeError::Config {
+            field: "geometry_tolerance",
+            ..
+        })
+    ));
     // what the correction added is what the links missed (the runs differ after the first
     // correction, so to the size of the residual, not round-off)
     assert!(
