@@ -253,25 +253,17 @@ fn lens_faces(nx: usize, ny: usize, k: u64) -> [SolidObject; 2] {
             .collect();
         (p, v)
     };
+    // upper: along the face left to right, then the top corners; lower: the bottom corners,
+    // then along the face right to left (both counter-clockwise)
     let (mut pu, mut vu) = face(1.0);
     pu.extend([[r, t], [l, t]]);
     vu.extend([[0.0; 2]; 2]);
     let (pl, vl) = face(-1.0);
-    let (mut pl, mut vl): (Vec<_>, Vec<_>) = (
-        pl.into_iter().rev().collect(),
-        vl.into_iter().rev().collect(),
-    );
-    pl.extend([[l, b], [r, b]]);
-    vl.extend([[0.0; 2]; 2]);
-    // lower polygon: right to left along the face, then the bottom corners
-    let lower = {
-        let mut p = vec![[r, b], [l, b]];
-        let mut v = vec![[0.0; 2]; 2];
-        let n = pl.len() - 2;
-        p.splice(1..1, pl[..n].iter().rev().copied());
-        v.splice(1..1, vl[..n].iter().rev().copied());
-        SolidObject::new(p, v).unwrap()
-    };
+    let mut p = vec![[l, b], [r, b]];
+    let mut v = vec![[0.0; 2]; 2];
+    p.extend(pl.iter().rev());
+    v.extend(vl.iter().rev());
+    let lower = SolidObject::new(p, v).unwrap();
     [SolidObject::new(pu, vu).unwrap(), lower]
 }
 
@@ -289,14 +281,14 @@ fn fluid_area(lat: &Lattice) -> f64 {
 }
 
 /// A lens-shaped crack that opens and lengthens (its tips cross 12 columns, its faces cross
-/// rows, both faces share the cells near the tips), its faces moved every step. Cell by cell
-/// its bounce-back links do not carry the cells' change of fluid area (they sample the face
-/// velocity at a few points of faces whose opening varies steeply near the tips; here the
-/// differences cancel over the crack to 6e-5 of its change of area, in the FEM scenes they do
-/// not, hydrofrac docs/validation/lattice.md §8); with the wall-volume books
-/// ([`Lattice::correct_wall_volume`] after every update) the corrections, Σ|m|/p0 = 1.5 % of
-/// the change of area (asserted > 0.1 %), make the lattice's mass change −p0 times its
-/// change of fluid area to round-off (1e-9 of it), and the state stays finite.
+/// rows, both faces share the cells near the tips), its faces moved every step. Its bounce-back
+/// links do not carry the crack's change of fluid area: they sample the face velocity at a few
+/// points of faces whose opening varies steeply near the tips, and here they miss 0.8 % of it
+/// (asserted > 0.1 %; in the FEM scenes 0.6–1.4 % of the injected volume, hydrofrac
+/// docs/validation/lattice.md §8). With the wall-volume books ([`Lattice::correct_wall_volume`]
+/// after every update; corrections Σ|m|/p0 = 2.3 % of the change of area) the lattice's mass
+/// change is −p0 times its change of fluid area to round-off (1e-9 of it, measured 1e-14), and
+/// the state stays finite.
 #[test]
 fn wall_volume_books_make_the_mass_follow_the_fluid_area_of_an_opening_crack() {
     let (nx, ny, steps) = (64, 20, 600u64);
@@ -344,10 +336,10 @@ fn wall_volume_books_make_the_mass_follow_the_fluid_area_of_an_opening_crack() {
     );
     assert!(da > 20.0, "the crack must open: {da}");
     assert!(
-        gross * 3.0 > 1e-3 * da,
-        "the links should miss the cells' areas: Σ|m|/p0 = {:.3e}",
-        gross * 3.0
+        plain > 1e-3,
+        "the links alone should miss the area: {plain:.3e}"
     );
+    assert!(gross > 0.0);
     assert!(
         booked < 1e-9,
         "mass change vs −p0 Δ(fluid area): {booked:.3e}"
