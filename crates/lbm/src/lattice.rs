@@ -441,6 +441,33 @@ pub struct Lattice<T: Real = f64> {
     wall: Option<Box<WallVolume>>,
 }
 
+/// The cell at offset (dx, dy) from cell c of an nx × ny grid, if on the grid (sides periodic
+/// in x, y wrap).
+fn grid_offset(
+    [nx, ny]: [usize; 2],
+    [per_x, per_y]: [bool; 2],
+    c: usize,
+    dx: i64,
+    dy: i64,
+) -> Option<usize> {
+    let (mut sx, mut sy) = ((c % nx) as i64 + dx, (c / nx) as i64 + dy);
+    if per_x {
+        sx = sx.rem_euclid(nx as i64);
+    }
+    if per_y {
+        sy = sy.rem_euclid(ny as i64);
+    }
+    (sx >= 0 && sy >= 0 && sx < nx as i64 && sy < ny as i64)
+        .then_some((sy * nx as i64 + sx) as usize)
+}
+
+/// The mass a bounce-back link adds to its fluid cell per step, 2 w_α c_α·v (moving wall).
+#[inline(always)]
+fn link_mass(l: &Link) -> f64 {
+    let a = l.dir as usize;
+    2.0 * W[a] * (E[a][0] as f64 * l.v[0] + E[a][1] as f64 * l.v[1])
+}
+
 fn normal(side: usize) -> [i32; 2] {
     [[1, 0], [-1, 0], [0, 1], [0, -1]][side]
 }
@@ -777,10 +804,7 @@ impl<T: Real> Lattice<T> {
                 if condense {
                     self.vapour[c] += d;
                 }
-                for a in 0..9 {
-                    let i = self.idx(x, y, a);
-                    self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * d);
-                }
+                self.add_at_rest(x, y, d);
             }
         }
         Ok((added, removed))
@@ -1008,22 +1032,23 @@ impl<T: Real> Lattice<T> {
             }
         }
         self.step = other.step;
-        if let (Some(w), Some(ow)) = (self.wall.as_mut(), other.wall.as_ref()) {
-            // the wall-volume books of the copied cells, with the links' mass not yet counted
-            let n = (other.step - ow.step) as f64;
-            let mut link = ow.link.clone();
-            for &(c, r) in &ow.rate {
-                link[c as usize] += r * n;
-            }
-            for y in 0..ony {
-                for x in 0..onx {
-                    let (src, dst) = (y * onx + x, (y + offset[1]) * nx + x + offset[0]);
-                    w.phi[dst] = ow.phi[src];
-                    w.link[dst] = link[src];
+        if let Some(w) = self.wall.as_mut() {
+            if let Some(ow) = other.wall.as_ref() {
+                // the wall-volume books of the copied cells, with the links' mass not yet
+                // counted
+                let n = (other.step - ow.step) as f64;
+                let mut link = ow.link.clone();
+                for &(c, r) in &ow.rate {
+                    link[c as usize] += r * n;
+                }
+                for y in 0..ony {
+                    for x in 0..onx {
+                        let (src, dst) = (y * onx + x, (y + offset[1]) * nx + x + offset[0]);
+                        w.phi[dst] = ow.phi[src];
+                        w.link[dst] = link[src];
+                    }
                 }
             }
-        }
-        if let Some(w) = self.wall.as_mut() {
             w.step = self.step;
         }
         Ok(out)
@@ -1335,18 +1360,8 @@ impl<T: Real> Lattice<T> {
         let ny = self.cfg.ny;
         let per_x = matches!(self.cfg.sides[0], Bc::Periodic);
         let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
-        // the cell at offset (dx, dy) from c, if on the grid (periodic sides wrap)
-        let offset = move |c: usize, dx: i64, dy: i64| -> Option<usize> {
-            let (mut sx, mut sy) = ((c % nx) as i64 + dx, (c / nx) as i64 + dy);
-            if per_x {
-                sx = sx.rem_euclid(nx as i64);
-            }
-            if per_y {
-                sy = sy.rem_euclid(ny as i64);
-            }
-            (sx >= 0 && sy >= 0 && sx < nx as i64 && sy < ny as i64)
-                .then_some((sy * nx as i64 + sx) as usize)
-        };
+        let offset =
+            move |c: usize, dx: i64, dy: i64| grid_offset([nx, ny], [per_x, per_y], c, dx, dy);
         // the eight neighbours of c, in the lattice's direction order
         let nbrs = |c: usize| -> Vec<usize> {
             E.iter()
@@ -1390,11 +1405,7 @@ impl<T: Real> Lattice<T> {
                     0.0
                 };
                 for &n in &act {
-                    let (xn, yn) = (n % nx, n / nx);
-                    for a in 0..9 {
-                        let i = self.idx(xn, yn, a);
-                        self.f[i] = T::from_f64(self.f[i].to_f64() + W[a] * share);
-                    }
+                    self.add_at_rest(n % nx, n / nx, share);
                     if vapour != 0.0 {
                         self.vapour[n] += vapour;
                     }
@@ -1448,11 +1459,7 @@ impl<T: Real> Lattice<T> {
                 // (Σ w_α e_α = 0)
                 let share = dp / givers.len() as f64;
                 for &n in &givers {
-                    let (xn, yn) = (n % nx, n / nx);
-                    for a in 0..9 {
-                        let i = self.idx(xn, yn, a);
-                        self.f[i] = T::from_f64(self.f[i].to_f64() - W[a] * share);
-                    }
+                    self.add_at_rest(n % nx, n / nx, -share);
                 }
             } else {
                 upd.mass_created += dp;
@@ -2114,6 +2121,7 @@ impl<T: Real> Lattice<T> {
         let phi = self.fluid_fractions();
         let mut w = self.wall.take().expect("checked above");
         let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let per = [0, 2].map(|side| matches!(self.cfg.sides[side], Bc::Periodic));
         let mut out = WallVolumeCorrection::default();
         for c in 0..nx * ny {
             let m = -P0 * (phi[c] - w.phi[c]) - w.link[c];
@@ -2128,33 +2136,18 @@ impl<T: Real> Lattice<T> {
                 self.add_at_rest(x, y, m);
                 continue;
             }
-            let mut nb = [(0usize, 0usize); 8];
-            let mut k = 0;
-            for (dx, dy) in [
-                (-1i64, -1i64),
-                (0, -1),
-                (1, -1),
-                (-1, 0),
-                (1, 0),
-                (-1, 1),
-                (0, 1),
-                (1, 1),
-            ] {
-                let (xn, yn) = (x as i64 + dx, y as i64 + dy);
-                if xn >= 0 && yn >= 0 && (xn as usize) < nx && (yn as usize) < ny {
-                    let (xn, yn) = (xn as usize, yn as usize);
-                    if self.kind[yn * nx + xn] != kind::SOLID {
-                        nb[k] = (xn, yn);
-                        k += 1;
-                    }
-                }
-            }
-            if k == 0 {
+            let act: Vec<usize> = E
+                .iter()
+                .skip(1)
+                .filter_map(|e| grid_offset([nx, ny], per, c, e[0] as i64, e[1] as i64))
+                .filter(|&n| self.kind[n] != kind::SOLID)
+                .collect();
+            if act.is_empty() {
                 out.lost += m;
                 continue;
             }
-            for &(xn, yn) in &nb[..k] {
-                self.add_at_rest(xn, yn, m / k as f64);
+            for &n in &act {
+                self.add_at_rest(n % nx, n / nx, m / act.len() as f64);
             }
         }
         w.phi = phi;
@@ -2162,7 +2155,7 @@ impl<T: Real> Lattice<T> {
         Ok(out)
     }
 
-    /// p_α += w_α m in cell (x, y).
+    /// p_α += w_α m in cell (x, y): mass m added at rest (Σ w_α c_α = 0).
     fn add_at_rest(&mut self, x: usize, y: usize, m: f64) {
         for a in 0..9 {
             let i = self.idx(x, y, a);
@@ -2209,13 +2202,7 @@ impl<T: Real> Lattice<T> {
                 if ls.is_empty() {
                     continue;
                 }
-                let r: f64 = ls
-                    .iter()
-                    .map(|l| {
-                        let a = l.dir as usize;
-                        2.0 * W[a] * (E[a][0] as f64 * l.v[0] + E[a][1] as f64 * l.v[1])
-                    })
-                    .sum();
+                let r: f64 = ls.iter().map(link_mass).sum();
                 rate.push(((y * nx + gc.x as usize) as u32, r));
             }
         }
@@ -2834,7 +2821,7 @@ impl<T: Real> Ctx<'_, T> {
             let a = l.dir as usize;
             let (ex, ey) = (E[a][0] as f64, E[a][1] as f64);
             let qs = own(OPP[a]);
-            q[a] = qs + 2.0 * W[a] * (ex * l.v[0] + ey * l.v[1]);
+            q[a] = qs + link_mass(l);
             if let Some(lf) = lf.as_deref_mut() {
                 let m = -3.0 * (qs + q[a]);
                 lf[k] = [m * ex, m * ey];
