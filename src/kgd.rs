@@ -199,6 +199,10 @@ pub struct Sample {
     /// what the bounce-back links missed of the cells' change of fluid area; part of the
     /// storage, not subtracted; m², 0 when off; NaN otherwise).
     pub wall_correction: f64,
+    /// Lattice fluid: change of the crack area that holds no fluid (solid cells with no
+    /// active neighbour, mostly below `lattice.min_fluid_fraction` ahead of the fluid front),
+    /// booked by the wall-volume correction (m², 0 when off; NaN otherwise).
+    pub dry: f64,
 }
 
 /// Opening and pressure along the crack at one time.
@@ -273,6 +277,9 @@ pub struct LatticeReport {
     /// At the end, ÷ injected volume: the net wall-volume correction
     /// (`lattice.wall_volume_correction`; 0 when off).
     pub wall_correction: f64,
+    /// At the end, ÷ injected volume: the change of the crack area that holds no fluid,
+    /// booked by the wall-volume correction (0 when off).
+    pub dry: f64,
     /// Largest fluid in fully solid cells ÷ injected volume over the run.
     pub max_in_solid_cells: f64,
     /// Worst relative force and moment mismatch between the lattice's face forces and the
@@ -936,6 +943,7 @@ impl KgdScene {
             &mut smp.created,
             &mut smp.lost,
             &mut smp.wall_correction,
+            &mut smp.dry,
         ] {
             *v = f64::NAN;
         }
@@ -995,6 +1003,7 @@ impl KgdScene {
         smp.created = bal.created;
         smp.lost = bal.lost;
         smp.wall_correction = bal.wall_correction;
+        smp.dry = bal.dry;
         let inlet = p[ws];
         (p, inlet, front)
     }
@@ -1197,6 +1206,7 @@ impl KgdScene {
                 storage: per_injected(last.map_or(f64::NAN, |s| s.lattice_storage)),
                 cavitated: per_injected(last.map_or(f64::NAN, |s| s.cavitated)),
                 wall_correction: per_injected(last.map_or(f64::NAN, |s| s.wall_correction)),
+                dry: per_injected(last.map_or(f64::NAN, |s| s.dry)),
                 max_in_solid_cells: self
                     .history
                     .iter()
@@ -1342,6 +1352,7 @@ impl KgdScene {
             "created_m2",
             "lost_m2",
             "wall_correction_m2",
+            "dry_m2",
         ]);
         // reference columns: the universal solution while injecting, the arrest state
         // (ℓ_a, w(0), p; uniform pressure, Sneddon opening) after shut-in — the state the
@@ -1390,6 +1401,7 @@ impl KgdScene {
                 s.created,
                 s.lost,
                 s.wall_correction,
+                s.dry,
             ])?;
         }
         h.write(&dir.join("history.csv"))?;
@@ -1874,7 +1886,7 @@ pub fn summary_table(s: &Summary) -> String {
         out.push_str(&format!(
             "lattice {} x {} cells, dx = {:.3e} m, dt = {:.3e} s, tau = {}: max Mach {:.2e}, \
              max |dp|/p0 {:.3}; at the end ÷ injected: storage {:+.2e}, cavitated (lag) {:.2e}, \
-             wall-volume correction {:+.2e}; max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}; \
+             wall-volume correction {:+.2e} (dry {:+.2e}); max fluid in solid cells ÷ injected {:.1e}; worst transfer force {:.1e}, moment {:.1e}; \
              geometry updates {} full, {} tip zone, {} velocity only{}\n",
             l.grid.0,
             l.grid.1,
@@ -1886,6 +1898,7 @@ pub fn summary_table(s: &Summary) -> String {
             l.storage,
             l.cavitated,
             l.wall_correction,
+            l.dry,
             l.max_in_solid_cells,
             l.worst_transfer.0,
             l.worst_transfer.1,

@@ -208,8 +208,8 @@ pub fn check_geometry_settings(
             "geometry_tolerance",
             geometry_tolerance,
             geometry_tolerance == 0.0 || !wall_volume_correction,
-            "must be 0 with the wall-volume correction (its corrections would come in lumps at \
-             the full updates: scene A's ℓ −11 %)",
+            "must be 0 with the wall-volume correction (its corrections would come only at \
+             the full updates, the tip zone's cells changing in between: scene A's ℓ −9 %)",
         ),
     ];
     match checks.iter().find(|c| !c.2) {
@@ -739,13 +739,19 @@ pub struct VolumeBalance {
     pub wall_correction: f64,
     /// Σ |correction| (volume) of [`Self::wall_correction`], cell by cell.
     pub wall_correction_gross: f64,
+    /// Change of the crack area in solid cells with no active neighbour, booked by the
+    /// wall-volume correction (whose part for those cells has no fluid to go to): mostly the
+    /// cells below [`LatticeConfig::min_fluid_fraction`] ahead of the fluid front, crack
+    /// volume that holds no fluid; part of the crack volume, not of the fluid's. 0 when the
+    /// correction is off.
+    pub dry: f64,
 }
 
 impl VolumeBalance {
-    /// injected − Δ crack volume − (storage − created − cavitated + lost).
+    /// injected − (Δ crack volume − dry) − (storage − created − cavitated + lost).
     pub fn residual(&self) -> f64 {
         self.injected
-            - (self.crack_volume - self.initial_crack_volume)
+            - (self.crack_volume - self.initial_crack_volume - self.dry)
             - (self.storage - self.created - self.cavitated + self.lost)
     }
 }
@@ -807,6 +813,8 @@ pub struct LatticeFluid {
     band_growths: u64,
     /// wall-volume corrections (net, gross; Σδp units) of [`LatticeConfig::wall_volume_correction`]
     wall: (f64, f64),
+    /// the wall-volume corrections of cells with no fluid to take them (Σδp units)
+    dry: f64,
 }
 
 /// Vertices of the two face polygons at a full geometry update (lattice units) and their first
@@ -875,6 +883,7 @@ impl LatticeFluid {
             mass0: 0.0,
             created: 0.0,
             lost: 0.0,
+            dry: 0.0,
             cavitated: 0.0,
             v0: 0.0,
             since_check: 0,
@@ -1211,6 +1220,7 @@ impl LatticeFluid {
             cavitated: self.cavitated / P0 * dx2,
             wall_correction: self.wall.0 / P0 * dx2,
             wall_correction_gross: self.wall.1 / P0 * dx2,
+            dry: -self.dry / P0 * dx2,
         }
     }
 
@@ -1567,7 +1577,7 @@ impl FluidModel for LatticeFluid {
                 let c = self.lat_mut().correct_wall_volume()?;
                 self.wall.0 += c.net;
                 self.wall.1 += c.gross;
-                self.lost += c.lost;
+                self.dry += c.lost;
             }
             self.faces = Some(c);
             // the crack grew or shrank: the per-segment forces of the last step belong to the

@@ -365,7 +365,12 @@ pub struct WallVolumeCorrection {
     pub net: f64,
     /// Σ |correction| over the cells.
     pub gross: f64,
-    /// Corrections of cells that are now fully solid with no active neighbour (not applied).
+    /// The largest |correction| of one cell (a lump here is a local pressure pulse of
+    /// 3 × it, relative to p0 = 1/3).
+    pub max: f64,
+    /// Corrections of solid cells (fully solid, or below [`Config::min_fluid_fraction`]) with
+    /// no active neighbour: not applied (no fluid to take them; −p0 × the change of crack
+    /// area that holds no fluid).
     pub lost: f64,
 }
 
@@ -374,6 +379,10 @@ pub struct WallVolumeCorrection {
 struct WallVolume {
     /// per cell, the fluid fraction at the last correction
     phi: Vec<f64>,
+    /// per cell, its geometric fluid fraction now: 1 − Σε of the objects' areas in it,
+    /// whatever its kind (a cell below [`Config::min_fluid_fraction`] is solid but keeps its
+    /// fraction here), kept up to date by every recompute of its solid fraction
+    geo: Vec<f64>,
     /// per cell, the mass its bounce-back links added since the last correction
     link: Vec<f64>,
     /// per cell with links, the mass they add per step (the links now in the plan)
@@ -1296,6 +1305,9 @@ impl<T: Real> Lattice<T> {
                 }
             }
             let tot = tot.min(1.0);
+            if let Some(w) = self.wall.as_mut() {
+                w.geo[c as usize] = 1.0 - tot;
+            }
             if tot >= 1.0 - self.cfg.min_fluid_fraction {
                 let own = list
                     .iter()
@@ -2084,9 +2096,10 @@ impl<T: Real> Lattice<T> {
     /// remembered. Costs nothing per step (the links' rates change only with the geometry);
     /// each geometry update then walks the cells with links once.
     pub fn track_wall_volume(&mut self) {
-        let phi = self.fluid_fractions();
+        let phi = self.geometric_fluid_fractions();
         let n = phi.len();
         self.wall = Some(Box::new(WallVolume {
+            geo: phi.clone(),
             phi,
             link: vec![0.0; n],
             rate: Vec::new(),
@@ -2101,10 +2114,13 @@ impl<T: Real> Lattice<T> {
     /// crosses a cell obliquely, near a crack tip or where two walls share a cell, the links
     /// sample the wall velocity at a few points and their sum differs from the cell's change
     /// of fluid area. This sets, for every cell since the last call (or
-    /// [`Self::track_wall_volume`]), the mass its walls gave it to exactly −p0 Δφ (φ its fluid
-    /// fraction, p0 = 1/3): the difference from what its links added is added to the cell at
-    /// rest (p_α += w_α m), or, for a cell now fully solid, shared among its active
-    /// neighbours. The links keep the momentum exchange; the mass then follows the geometry.
+    /// [`Self::track_wall_volume`]), the mass its walls gave it to exactly −p0 Δφ (φ its
+    /// geometric fluid fraction 1 − Σε, p0 = 1/3): the difference from what its links added is
+    /// added to the cell at rest (p_α += w_α m), or, for a solid cell, shared among its active
+    /// neighbours. φ is geometric also in cells below [`Config::min_fluid_fraction`], which are
+    /// solid to the fluid: a face sweeping such a cell sends its links' mass to the neighbour it
+    /// bounces back into, and the books follow the swept area continuously, so a cell that
+    /// crosses the threshold takes no lump of −p0 × the threshold when it opens (or closes). The links keep the momentum exchange; the mass then follows the geometry.
     /// Call it where the fluid fractions are up to date everywhere (after a full geometry
     /// update), not between partial ones.
     ///
@@ -2118,8 +2134,8 @@ impl<T: Real> Lattice<T> {
             });
         }
         self.wall_flush();
-        let phi = self.fluid_fractions();
         let mut w = self.wall.take().expect("checked above");
+        let phi = w.geo.clone();
         let (nx, ny) = (self.cfg.nx, self.cfg.ny);
         let per = [0, 2].map(|side| matches!(self.cfg.sides[side], Bc::Periodic));
         let mut out = WallVolumeCorrection::default();
@@ -2131,6 +2147,7 @@ impl<T: Real> Lattice<T> {
             }
             out.net += m;
             out.gross += m.abs();
+            out.max = out.max.max(m.abs());
             let (x, y) = (c % nx, c / nx);
             if self.kind[c] != kind::SOLID {
                 self.add_at_rest(x, y, m);
@@ -2163,14 +2180,30 @@ impl<T: Real> Lattice<T> {
         }
     }
 
-    /// Fluid fraction 1 − Σε of every cell (0 for fully solid cells).
-    fn fluid_fractions(&self) -> Vec<f64> {
+    /// Geometric fluid fraction 1 − min(1, Σε) of every cell, whatever its kind: for a solid
+    /// cell the objects' areas in it are evaluated (it may lie below
+    /// [`Config::min_fluid_fraction`]).
+    fn geometric_fluid_fractions(&self) -> Vec<f64> {
         let nx = self.cfg.nx;
         (0..nx * self.cfg.ny)
             .map(|c| match self.kind[c] {
-                kind::SOLID => 0.0,
                 kind::FLUID => 1.0,
-                _ => (1.0 - self.solid_fraction(c % nx, c / nx)).clamp(0.0, 1.0),
+                kind::PARTIAL => (1.0 - self.solid_fraction(c % nx, c / nx)).clamp(0.0, 1.0),
+                _ => {
+                    let (cx, cy) = ((c % nx) as f64, (c / nx) as f64);
+                    let tot: f64 = self
+                        .objects
+                        .iter()
+                        .zip(&self.col_edges)
+                        .filter(|(obj, _)| {
+                            let bb = obj.bbox();
+                            !(cx + 1.0 < bb[0] || cx > bb[2] || cy + 1.0 < bb[1] || cy > bb[3])
+                        })
+                        .map(|(obj, cols)| obj.cell_area_with(&cols[c % nx], cx, cy))
+                        .filter(|&e| e > 1e-12)
+                        .sum();
+                    1.0 - tot.min(1.0)
+                }
             })
             .collect()
     }

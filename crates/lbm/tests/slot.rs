@@ -228,17 +228,11 @@ fn tapered_slot_below_one_cell_is_measured() {
 /// w(x) = w0 √(1 − ((x − xc)/L)²) with w0 and L growing in time (the tips cross cells), face
 /// stations every 2 cells, velocities the chord to the next step's positions.
 fn lens_faces(nx: usize, ny: usize, k: u64) -> [SolidObject; 2] {
-    let (xc, ym) = (nx as f64 / 2.0, ny as f64 / 2.0 + 0.5);
-    let at = |k: f64| {
-        let (w0, l) = (0.2 + 2e-3 * k, 14.0 + 0.02 * k);
-        let xs: Vec<f64> = (0..=nx / 2 + 1).map(|i| -1.0 + 2.0 * i as f64).collect();
-        let w: Vec<f64> = xs
-            .iter()
-            .map(|x| w0 * (1.0 - ((x - xc) / l).powi(2)).max(0.0).sqrt())
-            .collect();
-        (xs, w)
-    };
-    let ((xs, w), (_, w1)) = (at(k as f64), at(k as f64 + 1.0));
+    let ym = ny as f64 / 2.0 + 0.5;
+    let ((xs, w), (_, w1)) = (
+        lens_stations(nx, k as f64),
+        lens_stations(nx, k as f64 + 1.0),
+    );
     let (l, r, t, b) = (xs[0], *xs.last().unwrap(), ny as f64 + 1.0, -1.0);
     let face = |sign: f64| -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         let p: Vec<[f64; 2]> = xs
@@ -265,6 +259,28 @@ fn lens_faces(nx: usize, ny: usize, k: u64) -> [SolidObject; 2] {
     v.extend(vl.iter().rev());
     let lower = SolidObject::new(p, v).unwrap();
     [SolidObject::new(pu, vu).unwrap(), lower]
+}
+
+/// Face stations x (every 2 cells, from −1 to past the grid) and openings w of the lens of
+/// [`lens_faces`] at step k.
+fn lens_stations(nx: usize, k: f64) -> (Vec<f64>, Vec<f64>) {
+    let xc = nx as f64 / 2.0;
+    let (w0, l) = (0.2 + 2e-3 * k, 14.0 + 0.02 * k);
+    let xs: Vec<f64> = (0..=nx / 2 + 1).map(|i| -1.0 + 2.0 * i as f64).collect();
+    let w: Vec<f64> = xs
+        .iter()
+        .map(|x| w0 * (1.0 - ((x - xc) / l).powi(2)).max(0.0).sqrt())
+        .collect();
+    (xs, w)
+}
+
+/// Area of the lens of [`lens_faces`] at step k (cells²): the polygon between its two
+/// piecewise-linear faces, Σ (w_i + w_{i+1})/2 Δx, independent of the lattice.
+fn lens_area(nx: usize, k: u64) -> f64 {
+    let (xs, w) = lens_stations(nx, k as f64);
+    (1..xs.len())
+        .map(|i| 0.5 * (w[i - 1] + w[i]) * (xs[i] - xs[i - 1]))
+        .sum()
 }
 
 /// Σ fluid fraction of the lattice (1 − Σε over the active cells).
@@ -345,4 +361,56 @@ fn wall_volume_books_make_the_mass_follow_the_fluid_area_of_an_opening_crack() {
         "mass change vs −p0 Δ(fluid area): {booked:.3e}"
     );
     assert!(finite);
+}
+
+/// With the scenes' threshold (a cell with less than 0.5 % fluid is solid to the fluid,
+/// `min_fluid_fraction = 0.005`), the books follow the geometric area: the lattice's mass
+/// change is −p0 times the change of the lens's polygon area (trapezoids of its face stations,
+/// [`lens_area`], computed without the lattice) to round-off, although the active cells alone
+/// miss the slivers below the threshold at the tips (books that count only the active cells'
+/// fluid, as before session 12, follow their area instead and miss the polygon's change by
+/// 2.0e-5 of it here).
+#[test]
+fn wall_volume_books_follow_the_polygon_area_across_the_fluid_threshold() {
+    let (nx, ny, steps, thr) = (64, 20, 600u64, 0.005);
+    let mut cfg = Config::new(nx, ny, 0.8);
+    cfg.conserve_opened_mass = true;
+    cfg.conserve_closed_mass = true;
+    cfg.min_fluid_fraction = thr;
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    lat.set_objects(lens_faces(nx, ny, 0).into()).unwrap();
+    lat.track_wall_volume();
+    let m0 = lat.total_mass();
+    let (mut lost, mut max, mut opened) = (0.0, 0.0f64, 0);
+    for k in 0..=steps {
+        let [u, l] = lens_faces(nx, ny, k);
+        let up = lat.update_objects(vec![(0, u), (1, l)]).unwrap();
+        opened += up.cells_opened;
+        let c = lat.correct_wall_volume().unwrap();
+        lost += up.mass_lost - up.mass_created + c.lost;
+        max = max.max(c.max);
+        if k < steps {
+            lat.step().unwrap();
+        }
+    }
+    let dm = lat.total_mass() - m0 + lost;
+    let da = lens_area(nx, steps) - lens_area(nx, 0);
+    let cells = fluid_area(&lat) - lens_area(nx, steps);
+    let booked = (dm / (1.0 / 3.0) + da).abs() / da;
+    println!(
+        "lens crack at threshold {thr}: polygon area +{da:.3} cells², active cells' area {cells:+.3e} from it, mass vs −p0 Δ(area) {booked:.3e}, largest correction of a cell {max:.3e}, {opened} cells opened"
+    );
+    assert!(
+        da > 20.0 && opened > 10,
+        "the crack must open: {da}, {opened}"
+    );
+    assert!(
+        cells < -1e-4,
+        "the threshold must hide some area: {cells:.3e}"
+    );
+    assert!(
+        booked < 1e-9,
+        "mass change vs −p0 Δ(polygon area): {booked:.3e}"
+    );
+    assert!(lat.fields().dp.iter().all(|p| p.is_finite()));
 }
