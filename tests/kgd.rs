@@ -787,6 +787,36 @@ fn scene_a_lattice_follows_the_lubrication_run() {
     );
 }
 
+/// Scene A with the lattice fluid at the seed's lag clock (`scenes/scene_a_seed_lag_lattice.toml`:
+/// the floor of `scenes/scene_a_seed_lag.toml`, the wall-volume books on the cells' geometric
+/// fluid fractions, τ = 0.6; exact geometry; 12–14 min) against all of issue 9's numbers for a
+/// scene: ℓ and w(0) within 5 % and p(0) within 10 % of the universal solution, ℓ and w(0)
+/// within 3 % of the lubrication run on the same mesh (`scenes/scene_a_seed_lag.toml`), at ≥ 8
+/// of the 12 outputs in [T/4, T]; the lattice's books within 0.5 % at every sample in [T/4, T];
+/// no fluid in fully solid cells; the limits; finite outputs. Measured (session 12, 810 s on a
+/// 2-core AMD VM beside another run): ℓ −1.17 … +0.12 %, w(0) +0.47 … +0.97 %, p(0) −0.91 …
+/// +5.65 % of the universal solution; ℓ −0.52 … +0.35 %, w(0) −0.65 … −0.02 % of the lubrication
+/// run (12 of 12 within); books −0.002 … +0.008 %; max Mach 4.4e-3, max δp/p0 0.033
+/// (docs/validation/lattice.md §9).
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 12–14 min (feature slow-tests)"
+)]
+fn scene_a_lattice_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books() {
+    let l = assert_lattice_follows_references_with_dry_rock(
+        include_str!("../scenes/scene_a_seed_lag.toml"),
+        include_str!("../scenes/scene_a_seed_lag_lattice.toml"),
+        true,
+        Some(0.005),
+    );
+    // the books acted: what the links missed of the cells' change of fluid area was added
+    assert!(
+        l.wall_correction != 0.0 && l.wall_correction.is_finite(),
+        "{l:?}"
+    );
+}
+
 /// [`assert_lattice_follows_references`] with no fluid in fully solid cells; the lattice's
 /// report.
 fn assert_lattice_follows_references_with_dry_rock(
@@ -823,6 +853,31 @@ fn main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balance() {
         Some(0.005),
     );
     // the tolerance and the tip zone both acted; the band grew with the crack to the whole grid
+    assert!(l.tip_geometry_updates > 0, "{l:?}");
+    assert!(l.geometry_updates.0 < l.tip_geometry_updates, "{l:?}");
+    assert!(l.band.1 > 0 && l.band.0 == l.grid, "{l:?}");
+}
+
+/// The main job's mode at the seed's lag clock (`scenes/scene_a_seed_lag_lattice_fast.toml`: the
+/// main job's geometry tolerance, tip zone, growing band and links-only books, with the floor of
+/// `scenes/scene_a_seed_lag.toml` and τ = 0.6; 8–13 min) against all of issue 9's numbers for a
+/// scene, as `scene_a_lattice_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books`.
+/// Measured (session 12, 757 s on a 2-core AMD VM beside another run): ℓ −1.22 … +0.01 %, w(0)
+/// +0.44 … +1.31 %, p(0) −0.92 … +5.90 % of the universal solution; ℓ −0.87 … +0.34 %, w(0)
+/// −0.58 … +0.22 % of the lubrication run (12 of 12 within); books −0.28 … +0.27 %; the band
+/// grew 5 times (docs/validation/lattice.md §9).
+#[test]
+#[cfg_attr(
+    not(feature = "slow-tests"),
+    ignore = "slow: 8–13 min (feature slow-tests)"
+)]
+fn main_job_mode_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books() {
+    let l = assert_lattice_follows_references_with_dry_rock(
+        include_str!("../scenes/scene_a_seed_lag.toml"),
+        include_str!("../scenes/scene_a_seed_lag_lattice_fast.toml"),
+        true,
+        Some(0.005),
+    );
     assert!(l.tip_geometry_updates > 0, "{l:?}");
     assert!(l.geometry_updates.0 < l.tip_geometry_updates, "{l:?}");
     assert!(l.band.1 > 0 && l.band.0 == l.grid, "{l:?}");

@@ -2120,7 +2120,8 @@ impl<T: Real> Lattice<T> {
     /// neighbours. φ is geometric also in cells below [`Config::min_fluid_fraction`], which are
     /// solid to the fluid: a face sweeping such a cell sends its links' mass to the neighbour it
     /// bounces back into, and the books follow the swept area continuously, so a cell that
-    /// crosses the threshold takes no lump of −p0 × the threshold when it opens (or closes). The links keep the momentum exchange; the mass then follows the geometry.
+    /// crosses the threshold takes no lump of −p0 × the threshold when it opens (or closes).
+    /// The links keep the momentum exchange; the mass then follows the geometry.
     /// Call it where the fluid fractions are up to date everywhere (after a full geometry
     /// update), not between partial ones.
     ///
