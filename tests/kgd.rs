@@ -883,25 +883,27 @@ fn main_job_mode_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and
     assert!(l.band.1 > 0 && l.band.0 == l.grid, "{l:?}");
 }
 
-/// Scene A long with the lattice fluid (`scenes/scene_a_long_lattice.toml`, T = 16 s, about
-/// 25 minutes with its lubrication twin) against issue 9's criterion: ℓ and w(0) within 5 % and
-/// p(0) within 10 % of the universal solution, and ℓ and w(0) within 3 % of the lubrication run
-/// on the same mesh (`scenes/scene_a_long.toml`, interpolated in time), at ≥ 8 of the outputs in
-/// [T/4, T]; the lattice's limits; no fluid in fully solid cells; finite outputs. Measured
-/// (session 7): all 12 within — ℓ −0.2 … +2.0 %, w(0) −0.1 … +0.4 %, p(0) −0.4 … +4.8 %; ℓ −1.2
-/// … −2.2 %, w(0) +1.0 … +1.3 % of the lubrication run. Its volume balance (−2.9 … −4.3 % over
-/// [T/4, T] in the lattice's books, +0.5 … +2.7 % directly) is not asserted.
+/// Scene A long with the lattice fluid (`scenes/scene_a_long_lattice.toml`, T = 16 s, exact
+/// geometry with the wall-volume books; about 40 minutes with its lubrication twin) against
+/// issue 9's criterion: ℓ and w(0) within 5 % and p(0) within 10 % of the universal solution,
+/// and ℓ and w(0) within 3 % of the lubrication run on the same mesh (`scenes/scene_a_long.toml`,
+/// interpolated in time), at ≥ 8 of the outputs in [T/4, T]; the lattice's books within 0.5 %
+/// at every sample in [T/4, T]; the lattice's limits; no fluid in fully solid cells; finite
+/// outputs. Measured (session 12, the lattice scene alone 2113 s, beside other runs): all 12 within —
+/// ℓ +0.34 … +2.10 %, w(0) −0.29 … +0.25 %, p(0) −0.65 … +4.21 %; ℓ −1.11 … −1.67 %, w(0)
+/// +0.84 … +1.12 % of the lubrication run; books +0.016 … +0.030 % (session 7, the links alone:
+/// the same accuracy, books −2.9 … −4.3 %).
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
-    ignore = "slow: 25–30 min (feature slow-tests)"
+    ignore = "slow: 35–45 min (feature slow-tests)"
 )]
 fn scene_a_long_lattice_follows_the_universal_solution_and_the_lubrication_run() {
     assert_lattice_follows_references_with_dry_rock(
         include_str!("../scenes/scene_a_long.toml"),
         include_str!("../scenes/scene_a_long_lattice.toml"),
         true,
-        None,
+        Some(0.005),
     );
 }
 
