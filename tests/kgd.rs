@@ -852,10 +852,7 @@ fn main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balance() {
         false,
         Some(0.005),
     );
-    // the tolerance and the tip zone both acted; the band grew with the crack to the whole grid
-    assert!(l.tip_geometry_updates > 0, "{l:?}");
-    assert!(l.geometry_updates.0 < l.tip_geometry_updates, "{l:?}");
-    assert!(l.band.1 > 0 && l.band.0 == l.grid, "{l:?}");
+    assert_main_job_mode_acted(&l);
 }
 
 /// The main job's mode at the seed's lag clock (`scenes/scene_a_seed_lag_lattice_fast.toml`: the
@@ -878,6 +875,12 @@ fn main_job_mode_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and
         true,
         Some(0.005),
     );
+    assert_main_job_mode_acted(&l);
+}
+
+/// The main job's mode acted: the tolerance and the tip zone both, and the band grew with the
+/// crack to the whole grid.
+fn assert_main_job_mode_acted(l: &hydrofrac::kgd::LatticeReport) {
     assert!(l.tip_geometry_updates > 0, "{l:?}");
     assert!(l.geometry_updates.0 < l.tip_geometry_updates, "{l:?}");
     assert!(l.band.1 > 0 && l.band.0 == l.grid, "{l:?}");

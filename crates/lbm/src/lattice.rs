@@ -470,6 +470,23 @@ fn grid_offset(
         .then_some((sy * nx as i64 + sx) as usize)
 }
 
+/// Area of `obj` (bounding box `bb`, column edge list `edges` of column x) inside cell (x, y),
+/// if any (areas ≤ 1e-12 count as none): the solid fraction one object gives a cell.
+fn object_area_in_cell(
+    obj: &SolidObject,
+    bb: [f64; 4],
+    edges: &[u32],
+    x: usize,
+    y: usize,
+) -> Option<f64> {
+    let (cx, cy) = (x as f64, y as f64);
+    if cx + 1.0 < bb[0] || cx > bb[2] || cy + 1.0 < bb[1] || cy > bb[3] {
+        return None;
+    }
+    let e = obj.cell_area_with(edges, cx, cy);
+    (e > 1e-12).then_some(e)
+}
+
 /// The mass a bounce-back link adds to its fluid cell per step, 2 w_α c_α·v (moving wall).
 #[inline(always)]
 fn link_mass(l: &Link) -> f64 {
@@ -1251,13 +1268,8 @@ impl<T: Real> Lattice<T> {
             let bb = obj.bbox();
             let cols = &self.col_edges[o];
             let visit = |c: u32, acc: &mut Vec<(u32, u32, f64)>| {
-                let (x, y) = (c as usize % nx, c as usize / nx);
-                let (cx, cy) = (x as f64, y as f64);
-                if cx + 1.0 < bb[0] || cx > bb[2] || cy + 1.0 < bb[1] || cy > bb[3] {
-                    return;
-                }
-                let e = obj.cell_area_with(&cols[x], cx, cy);
-                if e > 1e-12 {
+                let x = c as usize % nx;
+                if let Some(e) = object_area_in_cell(obj, bb, &cols[x], x, c as usize / nx) {
                     acc.push((c, o as u32, e));
                 }
             };
@@ -2191,17 +2203,13 @@ impl<T: Real> Lattice<T> {
                 kind::FLUID => 1.0,
                 kind::PARTIAL => (1.0 - self.solid_fraction(c % nx, c / nx)).clamp(0.0, 1.0),
                 _ => {
-                    let (cx, cy) = ((c % nx) as f64, (c / nx) as f64);
                     let tot: f64 = self
                         .objects
                         .iter()
                         .zip(&self.col_edges)
-                        .filter(|(obj, _)| {
-                            let bb = obj.bbox();
-                            !(cx + 1.0 < bb[0] || cx > bb[2] || cy + 1.0 < bb[1] || cy > bb[3])
+                        .filter_map(|(obj, cols)| {
+                            object_area_in_cell(obj, obj.bbox(), &cols[c % nx], c % nx, c / nx)
                         })
-                        .map(|(obj, cols)| obj.cell_area_with(&cols[c % nx], cx, cy))
-                        .filter(|&e| e > 1e-12)
                         .sum();
                     1.0 - tot.min(1.0)
                 }
