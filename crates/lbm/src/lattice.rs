@@ -218,7 +218,7 @@ pub struct SolidShare {
     pub t: f64,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Link {
     dir: u8,
     v: [f64; 2],
@@ -251,10 +251,16 @@ fn near_link_mid(s: f64) -> Option<f64> {
 }
 pub(crate) const NONE: u32 = u32::MAX;
 
+/// Columns on either side of a recomputed cell over which an incremental geometry update
+/// rebuilds the row plans: one for the neighbours' kinds, two more of margin (the plan of a
+/// cell reads the edges within three columns of it, and every moved edge has its cells within
+/// two recomputed).
+const PLAN_REACH: usize = 3;
+
 /// Default of [`Lattice::set_min_cells_per_task`].
 pub const DEFAULT_MIN_CELLS_PER_TASK: usize = 16_384;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 struct GenCell {
     x: u32,
     src: [usize; 9],
@@ -282,7 +288,7 @@ pub(crate) struct DragCell {
     pub(crate) trt: bool,
 }
 
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 struct RowPlan {
     runs: Vec<(u32, u32)>,
     cells: Vec<GenCell>,
@@ -291,6 +297,19 @@ struct RowPlan {
     drags: Vec<DragCell>,
     forces: Vec<[f64; 2]>,
     bad: bool,
+}
+
+impl RowPlan {
+    /// Empties the plan, keeping its buffers.
+    fn clear(&mut self) {
+        self.runs.clear();
+        self.cells.clear();
+        self.psm.clear();
+        self.links.clear();
+        self.drags.clear();
+        self.forces.clear();
+        self.bad = false;
+    }
 }
 
 /// Momentum-exchange force on one object (lattice units, per unit depth), split by origin.
@@ -433,6 +452,8 @@ pub struct Lattice<T: Real = f64> {
     col_edges: Vec<Vec<Vec<u32>>>,
     sources: BTreeMap<u32, f64>,
     plan: Vec<RowPlan>,
+    /// the buffers of a row plan being rebuilt column-wise (`rebuild_plan_cols`)
+    spare_row: RowPlan,
     gen_index: Vec<u32>,
     mark: Vec<bool>,
     /// fewest cells (whole rows) one parallel task of `step` takes
@@ -448,6 +469,27 @@ pub struct Lattice<T: Real = f64> {
     vapour: Vec<f64>,
     /// [`Lattice::track_wall_volume`]'s books; `None` until asked for
     wall: Option<Box<WallVolume>>,
+    /// per-call cell-state cache of [`Lattice::face_forces`]
+    face_cache: FaceCache,
+}
+
+/// The cell states [`Lattice::face_forces`] has computed in one call: `slot[c]` indexes
+/// `states` (or is `u32::MAX`), reset after each call, so a call costs no allocation or clearing
+/// of a grid-sized array once the lattice has been sampled. Behind a mutex so that
+/// `face_forces` takes `&self` (and the lattice stays `Sync`); a clone starts empty.
+#[derive(Debug, Default)]
+struct FaceCache(std::sync::Mutex<FaceCacheData>);
+
+#[derive(Debug, Default)]
+struct FaceCacheData {
+    slot: Vec<u32>,
+    states: Vec<(u32, Option<CellState>)>,
+}
+
+impl Clone for FaceCache {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 /// The cell at offset (dx, dy) from cell c of an nx × ny grid, if on the grid (sides periodic
@@ -631,7 +673,9 @@ impl<T: Real> Lattice<T> {
             sources: BTreeMap::new(),
             vapour: Vec::new(),
             wall: None,
+            face_cache: FaceCache::default(),
             plan: vec![RowPlan::default(); cfg.ny],
+            spare_row: RowPlan::default(),
             gen_index: vec![NONE; n],
             mark: Vec::new(),
             min_cells_per_task: DEFAULT_MIN_CELLS_PER_TASK,
@@ -1504,18 +1548,50 @@ impl<T: Real> Lattice<T> {
         if full {
             self.rebuild_plan_rows(0, ny);
         } else {
-            let mut rows: Vec<usize> = cells.iter().map(|&c| c as usize / nx).collect();
-            rows.extend(drag_rows);
-            rows.sort_unstable();
-            rows.dedup();
-            let mut done = vec![false; ny];
-            for y in rows {
+            // the plan of a cell depends on the kinds of its neighbours and on the objects'
+            // edges near it, which changed only within the recomputed cells (they reach 2
+            // cells beyond every moved edge): rows within one of a recomputed cell are
+            // rebuilt, over the columns within PLAN_REACH of that row's recomputed cells
+            // (whole rows with periodic x sides, and where the sub-grid closure's drag changed)
+            let mut whole = vec![false; ny];
+            for y in drag_rows {
+                whole[y] = true;
+            }
+            let mut spans: Vec<(usize, usize, usize)> = Vec::with_capacity(3 * cells.len());
+            for &c in cells {
+                let (x, y) = (c as usize % nx, c as usize / nx);
+                let (a, b) = (x.saturating_sub(PLAN_REACH), (x + PLAN_REACH + 1).min(nx));
                 for yy in [y as i64 - 1, y as i64, y as i64 + 1] {
                     let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
-                    if yy >= 0 && (yy as usize) < ny && !done[yy as usize] {
-                        done[yy as usize] = true;
-                        self.rebuild_plan_rows(yy as usize, yy as usize + 1);
+                    if yy >= 0 && (yy as usize) < ny {
+                        spans.push((yy as usize, a, b));
                     }
+                }
+            }
+            spans.sort_unstable();
+            let mut merged: Vec<(usize, usize)> = Vec::new();
+            let mut k = 0;
+            while k < spans.len() {
+                let y = spans[k].0;
+                merged.clear();
+                while k < spans.len() && spans[k].0 == y {
+                    let (_, a, b) = spans[k];
+                    match merged.last_mut() {
+                        Some(last) if a <= last.1 => last.1 = last.1.max(b),
+                        _ => merged.push((a, b)),
+                    }
+                    k += 1;
+                }
+                if whole[y] || per_x {
+                    self.rebuild_plan_rows(y, y + 1);
+                } else {
+                    self.rebuild_plan_cols(y, &merged);
+                }
+                whole[y] = false;
+            }
+            for y in 0..ny {
+                if whole[y] {
+                    self.rebuild_plan_rows(y, y + 1);
                 }
             }
         }
@@ -1660,48 +1736,18 @@ impl<T: Real> Lattice<T> {
 
     /// The plan of row `y`, built into `row` (its contents replaced, its buffers reused).
     fn build_row(&self, y: usize, row: &mut RowPlan) {
-        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
-        let per_x = matches!(self.cfg.sides[0], Bc::Periodic);
-        let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
-        row.runs.clear();
-        row.cells.clear();
-        row.psm.clear();
-        row.links.clear();
-        row.drags.clear();
-        row.bad = false;
-        let (any_source, any_drag) = (!self.sources.is_empty(), !self.drag_cells.is_empty());
+        let nx = self.cfg.nx;
+        row.clear();
         let mut run_start: Option<usize> = None;
         for x in 0..nx {
-            let c = y * nx + x;
-            // reset index
-            let k = self.kind[c];
-            if k == kind::SOLID {
+            if self.kind[y * nx + x] == kind::SOLID {
                 // ends a run of plain fluid cells; costs nothing else (most of a crack band)
                 if let Some(s) = run_start.take() {
                     row.runs.push((s as u32, x as u32));
                 }
                 continue;
             }
-            let mut general = k != kind::FLUID
-                || x == 0
-                || x == nx - 1
-                || (any_source && self.sources.contains_key(&(c as u32)))
-                || (any_drag && self.drag_cells.contains_key(&(c as u32)));
-            if !general {
-                if (!per_y && (y == 0 || y == ny - 1)) || ny == 1 {
-                    general = true;
-                } else {
-                    for e in E.iter().skip(1) {
-                        let sx = x as i64 - e[0] as i64;
-                        let sy = (y as i64 - e[1] as i64).rem_euclid(ny as i64);
-                        if self.kind[sy as usize * nx + sx as usize] == kind::SOLID {
-                            general = true;
-                            break;
-                        }
-                    }
-                }
-            }
-            if k != kind::SOLID && !general {
+            if !self.is_general(y, x) {
                 if run_start.is_none() {
                     run_start = Some(x);
                 }
@@ -1710,156 +1756,7 @@ impl<T: Real> Lattice<T> {
             if let Some(s) = run_start.take() {
                 row.runs.push((s as u32, x as u32));
             }
-            if k == kind::SOLID {
-                continue;
-            }
-            // general cell
-            let mut gc = GenCell {
-                x: x as u32,
-                src: [0; 9],
-                jump: [0; 9],
-                psm: (row.psm.len() as u32, 0),
-                links: (row.links.len() as u32, 0),
-                zh: 0,
-                eps: 0.0,
-                source: self.sources.get(&(c as u32)).copied().unwrap_or(0.0),
-                drag: NONE,
-            };
-            if let Some(d) = self.drag_cells.get(&(c as u32)) {
-                gc.drag = row.drags.len() as u32;
-                row.drags.push(*d);
-            }
-            if let Some(sh) = self.shares.get(&(c as u32)) {
-                row.psm.extend_from_slice(sh);
-                gc.eps = sh.iter().map(|s| s.eps).sum();
-            }
-            gc.psm.1 = row.psm.len() as u32;
-            let mut zh_side: Option<usize> = None;
-            for a in 1..9 {
-                let e = E[a];
-                let mut sx = x as i64 - e[0] as i64;
-                let mut sy = y as i64 - e[1] as i64;
-                let out_x = if sx < 0 {
-                    Some(0)
-                } else if sx >= nx as i64 {
-                    Some(1)
-                } else {
-                    None
-                };
-                let out_y = if sy < 0 {
-                    Some(2)
-                } else if sy >= ny as i64 {
-                    Some(3)
-                } else {
-                    None
-                };
-                // walls take precedence, except for a diagonal that also leaves through a
-                // Zou–He side (corner): Zou–He sets it, so that the corner keeps its p and u
-                let is_zh = |s: usize| {
-                    matches!(self.cfg.sides[s], Bc::Pressure { .. } | Bc::Velocity { .. })
-                };
-                let corner_zh = [out_y, out_x].into_iter().flatten().any(is_zh);
-                let wall = [out_y, out_x]
-                    .into_iter()
-                    .flatten()
-                    .find(|&s| matches!(self.cfg.sides[s], Bc::Wall { .. }))
-                    .filter(|_| !corner_zh);
-                if let Some(s) = wall {
-                    let v = match self.cfg.sides[s] {
-                        Bc::Wall { velocity } => velocity,
-                        _ => [0.0; 2],
-                    };
-                    row.links.push(Link {
-                        dir: a as u8,
-                        v,
-                        target: SIDE_TARGET | s as u32,
-                        edge: 0,
-                        at: (0, 0.0),
-                    });
-                    gc.src[a] = BOUNCE;
-                    continue;
-                }
-                let mut unknown = None;
-                if let Some(s) = out_y {
-                    if matches!(self.cfg.sides[s], Bc::Wall { .. }) {
-                        // corner diagonal (wall + Zou–He): handled by the Zou–He side below
-                    } else if per_y {
-                        sy = sy.rem_euclid(ny as i64);
-                    } else {
-                        unknown = Some(s);
-                    }
-                }
-                if let Some(s) = out_x {
-                    if per_x {
-                        sx = sx.rem_euclid(nx as i64);
-                        gc.jump[a] = if s == 0 { 1 } else { -1 };
-                    } else if unknown.is_none() {
-                        unknown = Some(s);
-                    }
-                }
-                if let Some(s) = unknown {
-                    gc.src[a] = UNKNOWN;
-                    if zh_side.is_none() {
-                        zh_side = Some(s);
-                    }
-                    continue;
-                }
-                let sc = sy as usize * nx + sx as usize;
-                if self.kind[sc] == kind::SOLID {
-                    let own = self.owner[sc];
-                    let (v, edge, at) = if (own as usize) < self.objects.len() {
-                        let p = [sx as f64 + 0.5, sy as f64 + 0.5];
-                        let (edge, t) = self.nearest_edge(own as usize, p, sx as usize, 2);
-                        // wall velocity where the link (fluid centre → solid centre) crosses
-                        // the boundary (so a wall with a velocity gradient moves the fluid at
-                        // the right station); the force stays booked to the nearest edge; a
-                        // link that wraps a periodic side keeps the nearest-point velocity
-                        let wrapped = out_x.is_some() || out_y.is_some();
-                        let f = [x as f64 + 0.5, y as f64 + 0.5];
-                        // a link of a sliver cell (its centre inside the solid too) does not
-                        // cross the boundary: then the wall velocity where the link's line
-                        // meets it (the nearest point to the solid centre lies towards the
-                        // faster part of a steep face: the links' mass flux exceeded the
-                        // boundary's by ≈ 1 % of the swept volume at pointed crack tips)
-                        let (c0, c1) = (x.min(sx as usize), x.max(sx as usize));
-                        let cross = if wrapped {
-                            None
-                        } else {
-                            let o = own as usize;
-                            self.link_crossing(o, f, p, c0, c1, on_link).or_else(|| {
-                                let (w0, w1) = (c0.saturating_sub(2), c1 + 2);
-                                self.link_crossing(o, f, p, w0, w1, near_link_mid)
-                            })
-                        };
-                        let (ke, te) = cross.unwrap_or((edge, t));
-                        (
-                            self.objects[own as usize].velocity_on_edge(ke, te),
-                            edge as u32,
-                            (ke as u32, te),
-                        )
-                    } else {
-                        ([0.0; 2], 0, (0, 0.0))
-                    };
-                    row.links.push(Link {
-                        dir: a as u8,
-                        v,
-                        target: if (own as usize) < self.objects.len() {
-                            own
-                        } else {
-                            NO_TARGET
-                        },
-                        edge,
-                        at,
-                    });
-                    gc.src[a] = BOUNCE;
-                } else {
-                    gc.src[a] = (sy as usize * 9 + a) * nx + sx as usize;
-                }
-            }
-            gc.src[0] = (y * 9) * nx + x;
-            gc.zh = zh_side.map(|s| s as u8 + 1).unwrap_or(0);
-            gc.links.1 = row.links.len() as u32;
-            row.cells.push(gc);
+            self.push_general_cell(y, x, row);
         }
         if let Some(s) = run_start.take() {
             row.runs.push((s as u32, nx as u32));
@@ -1867,6 +1764,260 @@ impl<T: Real> Lattice<T> {
         row.forces.clear();
         row.forces
             .resize(row.psm.len() + row.links.len() + row.drags.len(), [0.0; 2]);
+    }
+
+    /// Rebuilds the plan of row `y` in the columns of `spans` only (sorted, disjoint ranges
+    /// `x0..x1`): the general cells outside keep their plans (shares, links, drag), which
+    /// depend only on the kinds of their neighbours and on the objects' edges near them; the
+    /// row's runs follow from the cells' kinds. The result is the plan [`Self::build_row`]
+    /// builds, bit for bit, as long as nothing outside the spans changed within one cell of
+    /// them (checked against whole-row rebuilds in the tests).
+    fn rebuild_plan_cols(&mut self, y: usize, spans: &[(usize, usize)]) {
+        let nx = self.cfg.nx;
+        let old = std::mem::take(&mut self.plan[y]);
+        let mut row = std::mem::take(&mut self.spare_row);
+        row.clear();
+        let keep = |gc: &GenCell, row: &mut RowPlan| {
+            let mut g = gc.clone();
+            let (p0, p1) = (gc.psm.0 as usize, gc.psm.1 as usize);
+            g.psm.0 = row.psm.len() as u32;
+            row.psm.extend_from_slice(&old.psm[p0..p1]);
+            g.psm.1 = row.psm.len() as u32;
+            let (l0, l1) = (gc.links.0 as usize, gc.links.1 as usize);
+            g.links.0 = row.links.len() as u32;
+            row.links.extend_from_slice(&old.links[l0..l1]);
+            g.links.1 = row.links.len() as u32;
+            if gc.drag != NONE {
+                g.drag = row.drags.len() as u32;
+                row.drags.push(old.drags[gc.drag as usize]);
+            }
+            row.cells.push(g);
+        };
+        let mut i = 0;
+        for &(x0, x1) in spans {
+            let (x0, x1) = (x0.min(nx), x1.min(nx));
+            while i < old.cells.len() && (old.cells[i].x as usize) < x0 {
+                keep(&old.cells[i], &mut row);
+                i += 1;
+            }
+            for x in x0..x1 {
+                if self.kind[y * nx + x] != kind::SOLID && self.is_general(y, x) {
+                    self.push_general_cell(y, x, &mut row);
+                }
+            }
+            while i < old.cells.len() && (old.cells[i].x as usize) < x1 {
+                i += 1;
+            }
+        }
+        for gc in &old.cells[i..] {
+            keep(gc, &mut row);
+        }
+        // runs: the active cells that are not general
+        let mut run_start: Option<usize> = None;
+        let mut next = row.cells.iter().map(|g| g.x as usize).peekable();
+        for x in 0..nx {
+            let general = next.peek() == Some(&x);
+            if general {
+                next.next();
+            }
+            if self.kind[y * nx + x] == kind::SOLID || general {
+                if let Some(s) = run_start.take() {
+                    row.runs.push((s as u32, x as u32));
+                }
+            } else if run_start.is_none() {
+                run_start = Some(x);
+            }
+        }
+        if let Some(s) = run_start.take() {
+            row.runs.push((s as u32, nx as u32));
+        }
+        row.forces.clear();
+        row.forces
+            .resize(row.psm.len() + row.links.len() + row.drags.len(), [0.0; 2]);
+        for (i, gc) in row.cells.iter().enumerate() {
+            self.gen_index[y * nx + gc.x as usize] = i as u32;
+        }
+        self.plan[y] = row;
+        self.spare_row = old;
+    }
+
+    /// Whether active cell (x, y) takes the general (cell-by-cell) update: not plain fluid,
+    /// on the grid's west or east column, a source or drag cell, on a non-periodic south or
+    /// north row, or with a solid neighbour it pulls from.
+    fn is_general(&self, y: usize, x: usize) -> bool {
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
+        let c = y * nx + x;
+        if self.kind[c] != kind::FLUID
+            || x == 0
+            || x == nx - 1
+            || (!self.sources.is_empty() && self.sources.contains_key(&(c as u32)))
+            || (!self.drag_cells.is_empty() && self.drag_cells.contains_key(&(c as u32)))
+            || (!per_y && (y == 0 || y == ny - 1))
+            || ny == 1
+        {
+            return true;
+        }
+        E.iter().skip(1).any(|e| {
+            let sx = x as i64 - e[0] as i64;
+            let sy = (y as i64 - e[1] as i64).rem_euclid(ny as i64);
+            self.kind[sy as usize * nx + sx as usize] == kind::SOLID
+        })
+    }
+
+    /// Appends the plan of the general cell (x, y) to `row`: its pull sources, shares, links
+    /// (with their wall velocities and crossing points), Zou–He side, source and drag.
+    fn push_general_cell(&self, y: usize, x: usize, row: &mut RowPlan) {
+        let (nx, ny) = (self.cfg.nx, self.cfg.ny);
+        let per_x = matches!(self.cfg.sides[0], Bc::Periodic);
+        let per_y = matches!(self.cfg.sides[2], Bc::Periodic);
+        let c = y * nx + x;
+        // general cell
+        let mut gc = GenCell {
+            x: x as u32,
+            src: [0; 9],
+            jump: [0; 9],
+            psm: (row.psm.len() as u32, 0),
+            links: (row.links.len() as u32, 0),
+            zh: 0,
+            eps: 0.0,
+            source: self.sources.get(&(c as u32)).copied().unwrap_or(0.0),
+            drag: NONE,
+        };
+        if let Some(d) = self.drag_cells.get(&(c as u32)) {
+            gc.drag = row.drags.len() as u32;
+            row.drags.push(*d);
+        }
+        if let Some(sh) = self.shares.get(&(c as u32)) {
+            row.psm.extend_from_slice(sh);
+            gc.eps = sh.iter().map(|s| s.eps).sum();
+        }
+        gc.psm.1 = row.psm.len() as u32;
+        let mut zh_side: Option<usize> = None;
+        for a in 1..9 {
+            let e = E[a];
+            let mut sx = x as i64 - e[0] as i64;
+            let mut sy = y as i64 - e[1] as i64;
+            let out_x = if sx < 0 {
+                Some(0)
+            } else if sx >= nx as i64 {
+                Some(1)
+            } else {
+                None
+            };
+            let out_y = if sy < 0 {
+                Some(2)
+            } else if sy >= ny as i64 {
+                Some(3)
+            } else {
+                None
+            };
+            // walls take precedence, except for a diagonal that also leaves through a
+            // Zou–He side (corner): Zou–He sets it, so that the corner keeps its p and u
+            let is_zh =
+                |s: usize| matches!(self.cfg.sides[s], Bc::Pressure { .. } | Bc::Velocity { .. });
+            let corner_zh = [out_y, out_x].into_iter().flatten().any(is_zh);
+            let wall = [out_y, out_x]
+                .into_iter()
+                .flatten()
+                .find(|&s| matches!(self.cfg.sides[s], Bc::Wall { .. }))
+                .filter(|_| !corner_zh);
+            if let Some(s) = wall {
+                let v = match self.cfg.sides[s] {
+                    Bc::Wall { velocity } => velocity,
+                    _ => [0.0; 2],
+                };
+                row.links.push(Link {
+                    dir: a as u8,
+                    v,
+                    target: SIDE_TARGET | s as u32,
+                    edge: 0,
+                    at: (0, 0.0),
+                });
+                gc.src[a] = BOUNCE;
+                continue;
+            }
+            let mut unknown = None;
+            if let Some(s) = out_y {
+                if matches!(self.cfg.sides[s], Bc::Wall { .. }) {
+                    // corner diagonal (wall + Zou–He): handled by the Zou–He side below
+                } else if per_y {
+                    sy = sy.rem_euclid(ny as i64);
+                } else {
+                    unknown = Some(s);
+                }
+            }
+            if let Some(s) = out_x {
+                if per_x {
+                    sx = sx.rem_euclid(nx as i64);
+                    gc.jump[a] = if s == 0 { 1 } else { -1 };
+                } else if unknown.is_none() {
+                    unknown = Some(s);
+                }
+            }
+            if let Some(s) = unknown {
+                gc.src[a] = UNKNOWN;
+                if zh_side.is_none() {
+                    zh_side = Some(s);
+                }
+                continue;
+            }
+            let sc = sy as usize * nx + sx as usize;
+            if self.kind[sc] == kind::SOLID {
+                let own = self.owner[sc];
+                let (v, edge, at) = if (own as usize) < self.objects.len() {
+                    let p = [sx as f64 + 0.5, sy as f64 + 0.5];
+                    let (edge, t) = self.nearest_edge(own as usize, p, sx as usize, 2);
+                    // wall velocity where the link (fluid centre → solid centre) crosses
+                    // the boundary (so a wall with a velocity gradient moves the fluid at
+                    // the right station); the force stays booked to the nearest edge; a
+                    // link that wraps a periodic side keeps the nearest-point velocity
+                    let wrapped = out_x.is_some() || out_y.is_some();
+                    let f = [x as f64 + 0.5, y as f64 + 0.5];
+                    // a link of a sliver cell (its centre inside the solid too) does not
+                    // cross the boundary: then the wall velocity where the link's line
+                    // meets it (the nearest point to the solid centre lies towards the
+                    // faster part of a steep face: the links' mass flux exceeded the
+                    // boundary's by ≈ 1 % of the swept volume at pointed crack tips)
+                    let (c0, c1) = (x.min(sx as usize), x.max(sx as usize));
+                    let cross = if wrapped {
+                        None
+                    } else {
+                        let o = own as usize;
+                        self.link_crossing(o, f, p, c0, c1, on_link).or_else(|| {
+                            let (w0, w1) = (c0.saturating_sub(2), c1 + 2);
+                            self.link_crossing(o, f, p, w0, w1, near_link_mid)
+                        })
+                    };
+                    let (ke, te) = cross.unwrap_or((edge, t));
+                    (
+                        self.objects[own as usize].velocity_on_edge(ke, te),
+                        edge as u32,
+                        (ke as u32, te),
+                    )
+                } else {
+                    ([0.0; 2], 0, (0, 0.0))
+                };
+                row.links.push(Link {
+                    dir: a as u8,
+                    v,
+                    target: if (own as usize) < self.objects.len() {
+                        own
+                    } else {
+                        NO_TARGET
+                    },
+                    edge,
+                    at,
+                });
+                gc.src[a] = BOUNCE;
+            } else {
+                gc.src[a] = (sy as usize * 9 + a) * nx + sx as usize;
+            }
+        }
+        gc.src[0] = (y * 9) * nx + x;
+        gc.zh = zh_side.map(|s| s as u8 + 1).unwrap_or(0);
+        gc.links.1 = row.links.len() as u32;
+        row.cells.push(gc);
     }
 
     // ------------------------------------------------------------------ kernel
@@ -1912,6 +2063,40 @@ impl<T: Real> Lattice<T> {
         }
         self.reduce_forces();
         Ok(())
+    }
+
+    /// Rows whose plan (the per-row list of general cells, shares and links the step follows)
+    /// differs from one built afresh from the current cells and objects: empty unless an
+    /// incremental geometry update left a plan stale. A check for tests, not needed in use.
+    #[doc(hidden)]
+    pub fn stale_plan_rows(&self) -> Vec<usize> {
+        let mut fresh = RowPlan::default();
+        (0..self.cfg.ny)
+            .filter(|&y| {
+                self.build_row(y, &mut fresh);
+                let p = &self.plan[y];
+                // `bad` and `forces` are the step's outputs, not the plan
+                (
+                    &p.runs,
+                    &p.cells,
+                    &p.psm,
+                    &p.links,
+                    &p.drags,
+                    p.forces.len(),
+                ) != (
+                    &fresh.runs,
+                    &fresh.cells,
+                    &fresh.psm,
+                    &fresh.links,
+                    &fresh.drags,
+                    fresh.forces.len(),
+                ) || p
+                    .cells
+                    .iter()
+                    .enumerate()
+                    .any(|(i, g)| self.gen_index[y * self.cfg.nx + g.x as usize] != i as u32)
+            })
+            .collect()
     }
 
     /// Fewest cells (whole rows) one parallel task of [`Self::step`] takes (default
@@ -2365,7 +2550,23 @@ impl<T: Real> Lattice<T> {
         }
         let obj = &self.objects[k];
         let (nx, ny) = (self.cfg.nx as i64, self.cfg.ny as i64);
-        let mut cache: BTreeMap<usize, Option<CellState>> = BTreeMap::new();
+        // a poisoned lock only means an earlier call panicked mid-way: its slots are reset
+        // below before use
+        let mut guard = self
+            .face_cache
+            .0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let cache = &mut *guard;
+        let n = (nx * ny) as usize;
+        if cache.slot.len() != n {
+            cache.slot.clear();
+            cache.slot.resize(n, u32::MAX);
+        }
+        for &(c, _) in &cache.states {
+            cache.slot[c as usize] = u32::MAX;
+        }
+        cache.states.clear();
         let mut out = vec![[0.0; 2]; obj.edge_count()];
         for (e, o) in out.iter_mut().enumerate() {
             let (a, b) = obj.edge(e);
@@ -2416,19 +2617,19 @@ impl<T: Real> Lattice<T> {
                 let (i0, j0) = (gx.floor() as i64, gy.floor() as i64);
                 let (fx, fy) = (gx - i0 as f64, gy - j0 as f64);
                 let add =
-                    |ci: i64,
-                     cj: i64,
-                     w: f64,
-                     acc: &mut [f64; 5],
-                     cache: &mut BTreeMap<usize, Option<CellState>>| {
+                    |ci: i64, cj: i64, w: f64, acc: &mut [f64; 5], cache: &mut FaceCacheData| {
                         if ci < 0 || cj < 0 || ci >= nx || cj >= ny || w <= 0.0 {
                             return;
                         }
                         let c = (cj * nx + ci) as usize;
-                        let st = *cache
-                            .entry(c)
-                            .or_insert_with(|| self.cell_state(ci as usize, cj as usize));
-                        if let Some(s) = st {
+                        let mut i = cache.slot[c];
+                        if i == u32::MAX {
+                            let st = self.cell_state(ci as usize, cj as usize);
+                            i = cache.states.len() as u32;
+                            cache.states.push((c as u32, st));
+                            cache.slot[c] = i;
+                        }
+                        if let Some(s) = cache.states[i as usize].1 {
                             acc[4] += w;
                             acc[0] += w * s.dp;
                             acc[1] += w * s.stress[0];
@@ -2437,17 +2638,17 @@ impl<T: Real> Lattice<T> {
                         }
                     };
                 let mut acc = [0.0; 5];
-                add(i0, j0, (1.0 - fx) * (1.0 - fy), &mut acc, &mut cache);
-                add(i0 + 1, j0, fx * (1.0 - fy), &mut acc, &mut cache);
-                add(i0, j0 + 1, (1.0 - fx) * fy, &mut acc, &mut cache);
-                add(i0 + 1, j0 + 1, fx * fy, &mut acc, &mut cache);
+                add(i0, j0, (1.0 - fx) * (1.0 - fy), &mut acc, cache);
+                add(i0 + 1, j0, fx * (1.0 - fy), &mut acc, cache);
+                add(i0, j0 + 1, (1.0 - fx) * fy, &mut acc, cache);
+                add(i0 + 1, j0 + 1, fx * fy, &mut acc, cache);
                 if acc[4] < 1e-9 {
                     // fall back to the active cells of the 3x3 block around the point
                     acc = [0.0; 5];
                     let (ci, cj) = (px.floor() as i64, py.floor() as i64);
                     for dj in -1..=1 {
                         for di in -1..=1 {
-                            add(ci + di, cj + dj, 1.0, &mut acc, &mut cache);
+                            add(ci + di, cj + dj, 1.0, &mut acc, cache);
                         }
                     }
                 }

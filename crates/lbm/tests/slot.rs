@@ -247,18 +247,7 @@ fn lens_faces(nx: usize, ny: usize, k: u64) -> [SolidObject; 2] {
             .collect();
         (p, v)
     };
-    // upper: along the face left to right, then the top corners; lower: the bottom corners,
-    // then along the face right to left (both counter-clockwise)
-    let (mut pu, mut vu) = face(1.0);
-    pu.extend([[r, t], [l, t]]);
-    vu.extend([[0.0; 2]; 2]);
-    let (pl, vl) = face(-1.0);
-    let mut p = vec![[l, b], [r, b]];
-    let mut v = vec![[0.0; 2]; 2];
-    p.extend(pl.iter().rev());
-    v.extend(vl.iter().rev());
-    let lower = SolidObject::new(p, v).unwrap();
-    [SolidObject::new(pu, vu).unwrap(), lower]
+    common::crack_solids(face(1.0), face(-1.0), [l, r, b, t])
 }
 
 /// Face stations x (every 2 cells, from −1 to past the grid) and openings w of the lens of

@@ -218,6 +218,80 @@ fn incremental_geometry_update_equals_full_rebuild() {
     }
 }
 
+/// The two faces of a crack along y = 12.3 in a 160 × 24 grid with stations every cell from
+/// x = −1 to past the grid: opening `w(x)` (≥ 0), face velocities ±`v(x)`/2.
+fn crack_faces(w: &dyn Fn(f64) -> f64, v: &dyn Fn(f64) -> f64) -> [SolidObject; 2] {
+    let (ym, l, r, t, b) = (12.3, -1.0, 161.0, 25.0, -1.0);
+    let xs: Vec<f64> = (0..=162).map(|i| -1.0 + i as f64).collect();
+    let face = |sign: f64| -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let p = xs.iter().map(|&x| [x, ym + sign * w(x) / 2.0]).collect();
+        let u = xs.iter().map(|&x| [0.0, sign * v(x) / 2.0]).collect();
+        (p, u)
+    };
+    common::crack_solids(face(1.0), face(-1.0), [l, r, b, t])
+}
+
+/// An incremental geometry update rebuilds the row plans only over the columns near the cells
+/// it recomputed: after moves confined to the crack's tips (as the coupling's tip zone moves
+/// them, every step), a tip that advances into new cells, a face that closes a few cells and
+/// a move of every vertex, each with steps between them so cells open and close, every row's
+/// plan is the one a rebuild from scratch gives (same general cells, shares, links, crossing
+/// points and wall velocities, bit for bit), and the partial rebuilds did skip most columns.
+#[test]
+fn column_wise_plan_rebuilds_equal_whole_row_rebuilds() {
+    let mut cfg = Config::new(160, 24, 0.6);
+    // walls at rest (as the coupling's crack band; periodic x sides rebuild whole rows)
+    cfg.sides = std::array::from_fn(|_| Bc::Wall { velocity: [0.0; 2] });
+    cfg.conserve_opened_mass = true;
+    cfg.conserve_closed_mass = true;
+    cfg.min_fluid_fraction = 0.005;
+    let mut lat: Lattice = Lattice::new(cfg).unwrap();
+    // a lens between x = 30 and 130 (centre 80), opening 3 cells at the centre
+    let lens = |half: f64, w0: f64, bump: f64| {
+        move |x: f64| {
+            let r = ((x - 80.0) / half).abs();
+            let w = w0 * (1.0 - r * r).max(0.0).sqrt();
+            // `bump` opens the cells near each tip (within 6 cells of it) a little more
+            let near = (half - (x - 80.0).abs()).abs() < 6.0;
+            if w > 0.0 && near { w + bump } else { w }
+        }
+    };
+    let vel = |x: f64| 1e-3 * (1.0 + 0.01 * x);
+    lat.set_objects(crack_faces(&lens(50.0, 3.0, 0.0), &vel).to_vec())
+        .unwrap();
+    lat.add_source(&[(80, 12)], 1e-3).unwrap();
+    assert!(lat.stale_plan_rows().is_empty());
+    let mut moves: Vec<(f64, f64, f64)> = Vec::new();
+    // tip-zone moves: the tips open by 0.01 … 0.2 cells
+    for k in 1..=20 {
+        moves.push((50.0, 3.0, 0.01 * k as f64));
+    }
+    // the tips advance by a quarter cell at a time (into new cells)
+    for k in 1..=8 {
+        moves.push((50.0 + 0.25 * k as f64, 3.0, 0.2));
+    }
+    // the tips close back (cells close), then every vertex moves
+    moves.push((51.0, 3.0, 0.0));
+    moves.push((51.0, 3.4, 0.0));
+    moves.push((49.5, 2.6, 0.05));
+    let mut skipped = false;
+    for (half, w0, bump) in moves {
+        let [u, l] = crack_faces(&lens(half, w0, bump), &vel);
+        let upd = lat.update_objects(vec![(0, u), (1, l)]).unwrap();
+        skipped |= upd.cells_recomputed < 160 * 24 / 4;
+        assert_eq!(
+            lat.stale_plan_rows(),
+            Vec::<usize>::new(),
+            "after {half} {w0} {bump}"
+        );
+        for _ in 0..3 {
+            lat.step().unwrap();
+        }
+    }
+    // the tip-zone moves recomputed a small part of the grid
+    assert!(skipped);
+}
+
 /// A slot between two faces whose vertex velocities vary along them (a wall velocity
 /// gradient, scaled by `s`), the lower face's second vertex raised by `lift` cells.
 fn slot_faces(s: f64, lift: f64) -> [SolidObject; 2] {

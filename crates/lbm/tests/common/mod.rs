@@ -93,3 +93,26 @@ pub fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
 pub fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
+
+/// The two solids of a crack whose faces are the polylines `upper` and `lower` (points left
+/// to right, with their velocities), each closed around the box `[l, r] × [b, t]` outside it:
+/// the upper solid along its face then the top corners, the lower one the bottom corners then
+/// along its face right to left (both counter-clockwise). Returns `[upper, lower]`.
+pub fn crack_solids(
+    upper: (Vec<[f64; 2]>, Vec<[f64; 2]>),
+    lower: (Vec<[f64; 2]>, Vec<[f64; 2]>),
+    [l, r, b, t]: [f64; 4],
+) -> [SolidObject; 2] {
+    let (mut pu, mut vu) = upper;
+    pu.extend([[r, t], [l, t]]);
+    vu.extend([[0.0; 2]; 2]);
+    let (pl, vl) = lower;
+    let mut p = vec![[l, b], [r, b]];
+    let mut v = vec![[0.0; 2]; 2];
+    p.extend(pl.iter().rev());
+    v.extend(vl.iter().rev());
+    [
+        SolidObject::new(pu, vu).unwrap(),
+        SolidObject::new(p, v).unwrap(),
+    ]
+}
