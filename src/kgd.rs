@@ -545,6 +545,7 @@ impl KgdScene {
         } else {
             InjectionSchedule::constant(q0)?
         };
+        let lattice_cfg_used = lattice_cfg.is_some();
         let (fluid, max_step, lockstep) = match lattice_cfg {
             None => {
                 let (fluid, max_step) = lubrication_fluid(spec, dt_solid, p_w)?;
@@ -572,6 +573,13 @@ impl KgdScene {
                 };
                 (SceneFluid::Lattice(Box::new(fluid)), max_step, lockstep)
             }
+        };
+        // the lattice's clock sets the FEM step, far below the FEM's limit: the cheap
+        // element-wise bound certifies it after insertions (no Lanczos estimate)
+        let solid = if lattice_cfg_used {
+            solid.with_required_step(max_step)?
+        } else {
+            solid
         };
         let cfg = CycleConfig {
             max_step,

@@ -1034,3 +1034,74 @@ fn segment_tractions_replace_face_node_forces_and_rekicks_use_the_step_taken() {
         "half-kick {kick:e} s for a step of {h:e} s"
     );
 }
+
+/// With a required step (`FemSolid::with_required_step`, as the lattice scenes set it to their
+/// FEM step), the re-estimates after insertions come from the element-wise bound whenever it
+/// certifies that step: the same motion bit for bit (the estimate never touches the state), a
+/// stable step between the required one and the Lanczos estimate, no Lanczos re-estimate; a
+/// required step the bound cannot certify falls back to Lanczos; bad input is a typed error.
+#[test]
+fn a_required_step_the_element_bound_certifies_skips_lanczos_and_keeps_the_motion() {
+    use hydrofrac_coupling::{FaceLoads, SolidModel};
+    let s = scene_a();
+    let h = 2.6e-5; // the FEM step of the lattice scenes (2 lattice steps at τ = 0.6)
+    let mut plain = KgdScene::new(&s).unwrap().into_solid();
+    let lanczos0 = plain.stable_time_step();
+    let mut bound = KgdScene::new(&s)
+        .unwrap()
+        .into_solid()
+        .with_required_step(h)
+        .unwrap();
+    let mut never = KgdScene::new(&s)
+        .unwrap()
+        .into_solid()
+        .with_required_step(0.99 * lanczos0)
+        .unwrap();
+    // the crack's faces pressed apart at the breakdown pressure: the tips insert
+    let press = |b: &hydrofrac_coupling::SolidBoundary| {
+        let mut seg = FaceLoads::zeros_like(b);
+        let c = &mut seg.cracks[0];
+        for k in 0..c.upper.len() {
+            let nu = b.cracks[0].upper.segment_left_normal(k);
+            let nl = b.cracks[0].lower.segment_left_normal(k);
+            c.upper[k] = [25e3 * nu[0], 25e3 * nu[1]];
+            c.lower[k] = [-25e3 * nl[0], -25e3 * nl[1]];
+        }
+        seg
+    };
+    let n0 = plain.model().mesh().num_cohesives();
+    for solid in [&mut plain, &mut bound, &mut never] {
+        for _ in 0..400 {
+            solid.apply_loads(&press(&solid.boundary())).unwrap();
+            solid.advance(h).unwrap();
+        }
+    }
+    assert!(plain.model().mesh().num_cohesives() > n0, "no insertion");
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(plain.model().displacement()),
+        bits(bound.model().displacement())
+    );
+    assert_eq!(
+        bits(plain.model().displacement()),
+        bits(never.model().displacement())
+    );
+    assert!(plain.step_estimates() > 1 && bound.step_estimates() == 1);
+    assert!(bound.bound_certified_estimates() > 0);
+    let (dl, db) = (plain.stable_time_step(), bound.stable_time_step());
+    assert!(h <= db && db <= dl, "{h:e} ≤ {db:e} ≤ {dl:e}");
+    // a step the bound cannot certify: every re-estimate by Lanczos, the same step
+    assert_eq!(never.bound_certified_estimates(), 0);
+    assert_eq!(never.stable_time_step(), dl);
+    for (solid, bad) in [(plain, 0.0), (never, f64::NAN)] {
+        assert!(matches!(
+            solid.with_required_step(bad),
+            Err(hydrofrac_coupling::fem::FemAdapterError::Fem(
+                hydrofrac_fem::FemError::NonPositive {
+                    field: "required_step",
+                    ..
+                }
+            ))
+        ));
+    }
+}

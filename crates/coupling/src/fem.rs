@@ -80,6 +80,10 @@ pub struct FemSolid<L: CohesiveLaw> {
     refresh_steps: u64,
     last_estimate: (u64, usize),
     estimates: usize,
+    /// The step the caller needs certified ([`FemSolid::with_required_step`]; ∞: none).
+    required_step: f64,
+    /// Re-estimates after insertions that the element-wise bound certified instead.
+    bound_certified: usize,
     cache: CrackCache,
     /// Every crack facet list exported so far, by length (the crack only grows, so the length
     /// names the list), with the reference left normal of each facet: loads computed on an
@@ -141,6 +145,8 @@ impl<L: CohesiveLaw> FemSolid<L> {
             dt,
             refresh_steps: refresh_steps.max(1),
             estimates: 1,
+            required_step: f64::INFINITY,
+            bound_certified: 0,
             cache: CrackCache::default(),
             lists: BTreeMap::new(),
             node_lists: BTreeMap::new(),
@@ -287,6 +293,31 @@ impl<L: CohesiveLaw> FemSolid<L> {
     /// How many Lanczos step estimates were made.
     pub fn step_estimates(&self) -> usize {
         self.estimates
+    }
+
+    /// For a caller whose steps are set elsewhere and never exceed `dt` (s), e.g. a lattice
+    /// fluid's clock far below the solid's limit: after insertions the stable step is
+    /// re-estimated by the element-wise bound λ ≤ λ_bound ([`Model::lambda_upper_bound`], one
+    /// pass over the cohesive elements) whenever safety × 2/√λ_bound ≥ `dt`, and by Lanczos
+    /// (m Krylov vectors, m² dot products of the dof count) only when the bound does not
+    /// certify `dt`. [`SolidModel::stable_time_step`] is then the bound's step, which lies
+    /// between `dt` and the Lanczos step, so a cycle capped at `dt` takes the same steps.
+    /// Default: none (every re-estimate by Lanczos). Errors: `dt` not finite and > 0.
+    pub fn with_required_step(mut self, dt: f64) -> Result<Self, FemAdapterError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(FemAdapterError::Fem(FemError::NonPositive {
+                field: "required_step",
+                value: dt,
+            }));
+        }
+        self.required_step = dt;
+        Ok(self)
+    }
+
+    /// How many re-estimates after insertions the element-wise bound certified
+    /// ([`Self::with_required_step`]) instead of a Lanczos estimate.
+    pub fn bound_certified_estimates(&self) -> usize {
+        self.bound_certified
     }
     /// Largest tangential traction (Pa) of the loads that the facet-pressure mapping dropped.
     pub fn dropped_shear(&self) -> f64 {
@@ -787,9 +818,15 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
         if nc != self.last_estimate.1
             && self.model.steps() >= self.last_estimate.0 + self.refresh_steps
         {
-            self.dt = self.model.stable_time_step().automatic;
+            let bound = self.model.safety_factor() * 2.0 / self.model.lambda_upper_bound().sqrt();
+            if bound >= self.required_step {
+                self.dt = bound;
+                self.bound_certified += 1;
+            } else {
+                self.dt = self.model.stable_time_step().automatic;
+                self.estimates += 1;
+            }
             self.last_estimate = (self.model.steps(), nc);
-            self.estimates += 1;
         }
         self.refresh_cache();
         Ok(())

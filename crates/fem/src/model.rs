@@ -936,6 +936,11 @@ impl<L: CohesiveLaw> Model<L> {
     }
 
     /// Safety factor of the automatic step (in (0, 1]; default 0.9).
+    pub fn safety_factor(&self) -> f64 {
+        self.safety
+    }
+
+    /// Sets the safety factor of the automatic step (in (0, 1]; default 0.9).
     pub fn set_safety_factor(&mut self, s: f64) -> Result<(), FemError> {
         if !(s > 0.0 && s <= 1.0) {
             return Err(FemError::OutOfRange {

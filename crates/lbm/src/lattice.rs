@@ -2190,7 +2190,9 @@ impl<T: Real> Lattice<T> {
 
     // ------------------------------------------------------------------ diagnostics
 
-    fn gather(&self, x: usize, y: usize) -> Option<[f64; 9]> {
+    /// The populations of active cell (x, y) after streaming, and its solid fraction Σε (the
+    /// general cell's, as summed from its shares; 0 for plain fluid, which has none).
+    fn gather_with_eps(&self, x: usize, y: usize) -> Option<([f64; 9], f64)> {
         let c = y * self.cfg.nx + x;
         if self.kind[c] == kind::SOLID {
             return None;
@@ -2208,7 +2210,7 @@ impl<T: Real> Lattice<T> {
                 &mut q,
                 None,
             );
-            Some(q)
+            Some((q, gc.eps))
         } else {
             let mut q = [0.0; 9];
             for (a, qa) in q.iter_mut().enumerate() {
@@ -2216,7 +2218,7 @@ impl<T: Real> Lattice<T> {
                 let sy = (y as i64 - E[a][1] as i64).rem_euclid(self.cfg.ny as i64) as usize;
                 *qa = self.f[self.idx(sx as usize, sy, a)].to_f64();
             }
-            Some(q)
+            Some((q, self.solid_fraction(x, y)))
         }
     }
 
@@ -2225,8 +2227,7 @@ impl<T: Real> Lattice<T> {
         if x >= self.cfg.nx || y >= self.cfg.ny {
             return None;
         }
-        let q = self.gather(x, y)?;
-        let eps = self.solid_fraction(x, y);
+        let (q, eps) = self.gather_with_eps(x, y)?;
         let fx = self.cfg.body_force[0] * (1.0 - eps);
         let fy = self.cfg.body_force[1] * (1.0 - eps);
         let dp: f64 = q.iter().sum();
