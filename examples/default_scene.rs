@@ -1,13 +1,15 @@
 //! The README's main job: scene A with the seed's lattice-Boltzmann fluid, beside the same
 //! scene with the lubrication fluid.
 //!
-//! Loads `scenes/scene_a_lattice_fast.toml` (a soft gel driven by glycerol at the dimensionless
-//! toughness K = 0.347 of the seed paper's 1 N/m case, T = 4 s: explicit FEM + extrinsic PPR
-//! cohesive insertion + D2Q9 lattice Boltzmann with partially saturated cells, the lattice's
-//! geometry updated once a face has moved 0.002 cells) and `scenes/scene_a.toml` (the same
-//! scene and mesh with the implicit cubic-law fluid), runs both at once (the lubrication run
-//! on the second core) with progress bars (about 2 minutes on 2 cores), and writes to
-//! `out/scene_a_lattice_fast/` and `out/scene_a/`:
+//! Loads `scenes/scene_a_seed_lag_lattice_fast.toml` (a soft gel driven by glycerol at the
+//! dimensionless toughness K = 0.347 of the seed paper's 1 N/m case, T = 4 s, its fluid lag as
+//! short against the run as in the seed's case: explicit FEM + extrinsic PPR cohesive insertion
+//! + D2Q9 lattice Boltzmann at τ = 0.6 with partially saturated cells, the lattice's geometry
+//! updated once a face has moved 0.002 cells except near the crack tips) and
+//! `scenes/scene_a_seed_lag.toml` (the same scene and mesh with the implicit cubic-law fluid),
+//! runs both at once (the lubrication run, about 25 s, on the second core) with progress bars
+//! (about 6 minutes on 2 cores), and writes to `out/scene_a_seed_lag_lattice_fast/` and
+//! `out/scene_a_seed_lag/`:
 //!
 //! * `scene.toml` — the effective parameters (SI);
 //! * `history.csv`, `profiles.csv` — inlet pressure and aperture, the three half-lengths,
@@ -15,8 +17,8 @@
 //!   balance against time; opening and pressure along the crack;
 //! * `*.vtk` — the deformed mesh at the output times (ParaView);
 //! * SVG plots laid out like the seed's Fig. 2–3 with the universal KGD solution overlaid, and
-//!   in `out/scene_a_lattice_fast/` `compare-*.svg`: lattice, lubrication and the universal
-//!   solution on one plot.
+//!   in `out/scene_a_seed_lag_lattice_fast/` `compare-*.svg`: lattice, lubrication and the
+//!   universal solution on one plot.
 //!
 //! It prints the lattice run's relative errors against the universal KGD solution at the
 //! scene's K, its differences from the lubrication run at the same times, and the wall times
@@ -38,8 +40,8 @@ type AnyError = Box<dyn std::error::Error + Send + Sync>;
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let lattice = SceneSpec::from_file(&root.join("scenes/scene_a_lattice_fast.toml"))?;
-    let lubrication = SceneSpec::from_file(&root.join("scenes/scene_a.toml"))?;
+    let lattice = SceneSpec::from_file(&root.join("scenes/scene_a_seed_lag_lattice_fast.toml"))?;
+    let lubrication = SceneSpec::from_file(&root.join("scenes/scene_a_seed_lag.toml"))?;
     let out_lat = PathBuf::from("out").join(&lattice.name);
     let out_lub = PathBuf::from("out").join(&lubrication.name);
     let bars = MultiProgress::new();
