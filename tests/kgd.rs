@@ -832,10 +832,11 @@ fn assert_lattice_follows_references_with_dry_rock(
     l
 }
 
-/// The README's main job (`scenes/scene_a_lattice_fast.toml`: scene A with the lattice, its
-/// geometry updated once a face vertex has moved 0.002 cells, except within 8 cells of the tips
-/// where it follows the faces at every step; the band grows with the crack) against the
-/// criterion of `scene_a_lattice_follows_the_lubrication_run`, its volume balance included.
+/// The README's main job up to session 12 (`scenes/scene_a_lattice_fast.toml`: scene A with the
+/// lattice, its geometry updated once a face vertex has moved 0.002 cells, except within 8
+/// cells of the tips where it follows the faces at every step; the band grows with the crack)
+/// against the criterion of `scene_a_lattice_follows_the_lubrication_run`, its volume balance
+/// included.
 /// Measured (session 10; 221 s with its twin): ℓ +4.3 … +8.0 % (6 of 12 within 5 %), w(0)
 /// −1.7 … −2.6 %, p(0) −4.1 … +1.9 % of the universal solution; ℓ +0.1 … +1.7 %, w(0) −0.4 …
 /// −0.9 % of the lubrication run (as the job prints them); books +0.36 … +0.02 %; the band grew
@@ -845,7 +846,7 @@ fn assert_lattice_follows_references_with_dry_rock(
     not(feature = "slow-tests"),
     ignore = "slow: 2–3 min (feature slow-tests)"
 )]
-fn main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balance() {
+fn former_main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balance() {
     let l = assert_lattice_follows_references_with_dry_rock(
         include_str!("../scenes/scene_a.toml"),
         include_str!("../scenes/scene_a_lattice_fast.toml"),
@@ -855,20 +856,22 @@ fn main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balance() {
     assert_main_job_mode_acted(&l);
 }
 
-/// The main job's mode at the seed's lag clock (`scenes/scene_a_seed_lag_lattice_fast.toml`: the
-/// main job's geometry tolerance, tip zone, growing band and links-only books, with the floor of
-/// `scenes/scene_a_seed_lag.toml` and τ = 0.6; 8–13 min) against all of issue 9's numbers for a
-/// scene, as `scene_a_lattice_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books`.
-/// Measured (session 12, 757 s on a 2-core AMD VM beside another run): ℓ −1.22 … +0.01 %, w(0)
+/// The README's main job since session 13 (`scenes/scene_a_seed_lag_lattice_fast.toml`: the
+/// geometry tolerance, tip zone, growing band and links-only books of the former main job, with
+/// the floor of `scenes/scene_a_seed_lag.toml` and τ = 0.6; 6–13 min) against all of issue 9's
+/// numbers for a scene, as
+/// `scene_a_lattice_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books`.
+/// Measured (session 12, 757 s on a 2-core AMD VM beside another run; session 13: the same bits
+/// in 364 s): ℓ −1.22 … +0.01 %, w(0)
 /// +0.44 … +1.31 %, p(0) −0.92 … +5.90 % of the universal solution; ℓ −0.87 … +0.34 %, w(0)
 /// −0.58 … +0.22 % of the lubrication run (12 of 12 within); books −0.28 … +0.27 %; the band
 /// grew 5 times (docs/validation/lattice.md §9).
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
-    ignore = "slow: 8–13 min (feature slow-tests)"
+    ignore = "slow: 6–13 min (feature slow-tests)"
 )]
-fn main_job_mode_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books() {
+fn main_job_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books() {
     let l = assert_lattice_follows_references_with_dry_rock(
         include_str!("../scenes/scene_a_seed_lag.toml"),
         include_str!("../scenes/scene_a_seed_lag_lattice_fast.toml"),
