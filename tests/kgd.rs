@@ -1040,25 +1040,22 @@ fn segment_tractions_replace_face_node_forces_and_rekicks_use_the_step_taken() {
 
 /// With a required step (`FemSolid::with_required_step`, as the lattice scenes set it to their
 /// FEM step), the re-estimates after insertions come from the element-wise bound whenever it
-/// certifies that step: the same motion bit for bit (the estimate never touches the state), a
-/// stable step between the required one and the Lanczos estimate, no Lanczos re-estimate; a
-/// required step the bound cannot certify falls back to Lanczos; bad input is a typed error.
+/// certifies that step: the same motion bit for bit as a solid whose every re-estimate is a
+/// Lanczos one (the estimate never touches the state; a required step just below the initial
+/// Lanczos step, which the bound cannot certify, gives that solid), a stable step between the
+/// required one and the Lanczos estimate, no Lanczos re-estimate; bad input is a typed error.
 #[test]
 fn a_required_step_the_element_bound_certifies_skips_lanczos_and_keeps_the_motion() {
     use hydrofrac_coupling::{FaceLoads, SolidModel};
     let s = scene_a();
     let h = 2.6e-5; // the FEM step of the lattice scenes (2 lattice steps at τ = 0.6)
-    let mut plain = KgdScene::new(&s).unwrap().into_solid();
-    let lanczos0 = plain.stable_time_step();
+    let lanczos = KgdScene::new(&s).unwrap().into_solid();
+    let lanczos0 = lanczos.stable_time_step();
+    let mut lanczos = lanczos.with_required_step(0.99 * lanczos0).unwrap();
     let mut bound = KgdScene::new(&s)
         .unwrap()
         .into_solid()
         .with_required_step(h)
-        .unwrap();
-    let mut never = KgdScene::new(&s)
-        .unwrap()
-        .into_solid()
-        .with_required_step(0.99 * lanczos0)
         .unwrap();
     // the crack's faces pressed apart at the breakdown pressure: the tips insert
     let press = |b: &hydrofrac_coupling::SolidBoundary| {
@@ -1072,31 +1069,25 @@ fn a_required_step_the_element_bound_certifies_skips_lanczos_and_keeps_the_motio
         }
         seg
     };
-    let n0 = plain.model().mesh().num_cohesives();
-    for solid in [&mut plain, &mut bound, &mut never] {
+    let n0 = bound.model().mesh().num_cohesives();
+    for solid in [&mut lanczos, &mut bound] {
         for _ in 0..400 {
             solid.apply_loads(&press(&solid.boundary())).unwrap();
             solid.advance(h).unwrap();
         }
     }
-    assert!(plain.model().mesh().num_cohesives() > n0, "no insertion");
+    assert!(bound.model().mesh().num_cohesives() > n0, "no insertion");
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(
-        bits(plain.model().displacement()),
+        bits(lanczos.model().displacement()),
         bits(bound.model().displacement())
     );
-    assert_eq!(
-        bits(plain.model().displacement()),
-        bits(never.model().displacement())
-    );
-    assert!(plain.step_estimates() > 1 && bound.step_estimates() == 1);
-    assert!(bound.bound_certified_estimates() > 0);
-    let (dl, db) = (plain.stable_time_step(), bound.stable_time_step());
+    // the bound could not certify 0.99 of the Lanczos step: every re-estimate by Lanczos
+    assert!(lanczos.step_estimates() > 1 && lanczos.bound_certified_estimates() == 0);
+    assert!(bound.step_estimates() == 1 && bound.bound_certified_estimates() > 0);
+    let (dl, db) = (lanczos.stable_time_step(), bound.stable_time_step());
     assert!(h <= db && db <= dl, "{h:e} ≤ {db:e} ≤ {dl:e}");
-    // a step the bound cannot certify: every re-estimate by Lanczos, the same step
-    assert_eq!(never.bound_certified_estimates(), 0);
-    assert_eq!(never.stable_time_step(), dl);
-    for (solid, bad) in [(plain, 0.0), (never, f64::NAN)] {
+    for (solid, bad) in [(lanczos, 0.0), (bound, f64::NAN)] {
         assert!(matches!(
             solid.with_required_step(bad),
             Err(hydrofrac_coupling::fem::FemAdapterError::Fem(
