@@ -1214,7 +1214,9 @@ impl<T: Real> Lattice<T> {
 
     /// Moves several objects at once: like [`Self::update_object`] for each, but the cells
     /// near all moved edges are recomputed together and every touched row plan is rebuilt
-    /// once. An object listed twice takes its last shape.
+    /// once, over the columns near the recomputed cells only (whole rows with periodic x
+    /// sides): the plans are those a rebuild from scratch gives. An object listed twice takes
+    /// its last shape.
     pub fn update_objects(
         &mut self,
         moves: Vec<(usize, SolidObject)>,
