@@ -545,7 +545,6 @@ impl KgdScene {
         } else {
             InjectionSchedule::constant(q0)?
         };
-        let lattice_cfg_used = lattice_cfg.is_some();
         let (fluid, max_step, lockstep) = match lattice_cfg {
             None => {
                 let (fluid, max_step) = lubrication_fluid(spec, dt_solid, p_w)?;
@@ -576,10 +575,9 @@ impl KgdScene {
         };
         // the lattice's clock sets the FEM step, far below the FEM's limit: the cheap
         // element-wise bound certifies it after insertions (no Lanczos estimate)
-        let solid = if lattice_cfg_used {
-            solid.with_required_step(max_step)?
-        } else {
-            solid
+        let solid = match fluid {
+            SceneFluid::Lattice(_) => solid.with_required_step(max_step)?,
+            SceneFluid::Lubrication(_) => solid,
         };
         let cfg = CycleConfig {
             max_step,

@@ -1555,14 +1555,15 @@ impl<T: Real> Lattice<T> {
             // cells beyond every moved edge): rows within one of a recomputed cell are
             // rebuilt, over the columns within PLAN_REACH of that row's recomputed cells
             // (whole rows with periodic x sides, and where the sub-grid closure's drag changed)
-            let mut whole = vec![false; ny];
-            for y in drag_rows {
-                whole[y] = true;
-            }
             let mut spans: Vec<(usize, usize, usize)> = Vec::with_capacity(3 * cells.len());
+            spans.extend(drag_rows.into_iter().map(|y| (y, 0, nx)));
             for &c in cells {
                 let (x, y) = (c as usize % nx, c as usize / nx);
-                let (a, b) = (x.saturating_sub(PLAN_REACH), (x + PLAN_REACH + 1).min(nx));
+                let (a, b) = if per_x {
+                    (0, nx)
+                } else {
+                    (x.saturating_sub(PLAN_REACH), (x + PLAN_REACH + 1).min(nx))
+                };
                 for yy in [y as i64 - 1, y as i64, y as i64 + 1] {
                     let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
                     if yy >= 0 && (yy as usize) < ny {
@@ -1584,17 +1585,7 @@ impl<T: Real> Lattice<T> {
                     }
                     k += 1;
                 }
-                if whole[y] || per_x {
-                    self.rebuild_plan_rows(y, y + 1);
-                } else {
-                    self.rebuild_plan_cols(y, &merged);
-                }
-                whole[y] = false;
-            }
-            for y in 0..ny {
-                if whole[y] {
-                    self.rebuild_plan_rows(y, y + 1);
-                }
+                self.rebuild_plan_cols(y, &merged);
             }
         }
         upd
@@ -1725,59 +1716,47 @@ impl<T: Real> Lattice<T> {
     // ------------------------------------------------------------------ plan
 
     fn rebuild_plan_rows(&mut self, y0: usize, y1: usize) {
-        for y in y0..y1 {
-            // the row's old plan lends its buffers (no allocation once they are large enough)
-            let mut p = std::mem::take(&mut self.plan[y]);
-            self.build_row(y, &mut p);
-            for (i, gc) in p.cells.iter().enumerate() {
-                self.gen_index[y * self.cfg.nx + gc.x as usize] = i as u32;
-            }
-            self.plan[y] = p;
-        }
-    }
-
-    /// The plan of row `y`, built into `row` (its contents replaced, its buffers reused).
-    fn build_row(&self, y: usize, row: &mut RowPlan) {
         let nx = self.cfg.nx;
-        row.clear();
-        let mut run_start: Option<usize> = None;
-        for x in 0..nx {
-            if self.kind[y * nx + x] == kind::SOLID {
-                // ends a run of plain fluid cells; costs nothing else (most of a crack band)
-                if let Some(s) = run_start.take() {
-                    row.runs.push((s as u32, x as u32));
-                }
-                continue;
-            }
-            if !self.is_general(y, x) {
-                if run_start.is_none() {
-                    run_start = Some(x);
-                }
-                continue;
-            }
-            if let Some(s) = run_start.take() {
-                row.runs.push((s as u32, x as u32));
-            }
-            self.push_general_cell(y, x, row);
+        for y in y0..y1 {
+            self.rebuild_plan_cols(y, &[(0, nx)]);
         }
-        if let Some(s) = run_start.take() {
-            row.runs.push((s as u32, nx as u32));
-        }
-        row.forces.clear();
-        row.forces
-            .resize(row.psm.len() + row.links.len() + row.drags.len(), [0.0; 2]);
     }
 
-    /// Rebuilds the plan of row `y` in the columns of `spans` only (sorted, disjoint ranges
-    /// `x0..x1`): the general cells outside keep their plans (shares, links, drag), which
-    /// depend only on the kinds of their neighbours and on the objects' edges near them; the
-    /// row's runs follow from the cells' kinds. The result is the plan [`Self::build_row`]
-    /// builds, bit for bit, as long as nothing outside the spans changed within one cell of
-    /// them (checked against whole-row rebuilds in the tests).
+    /// The plan of row `y` built afresh into `row` (its contents replaced, its buffers reused).
+    fn build_row(&self, y: usize, row: &mut RowPlan) {
+        self.build_row_spans(y, &RowPlan::default(), &[(0, self.cfg.nx)], row);
+    }
+
+    /// Rebuilds the plan of row `y` in the columns of `spans` only ([`Self::build_row_spans`]
+    /// with the row's current plan), its old plan lending its buffers to the next rebuild.
     fn rebuild_plan_cols(&mut self, y: usize, spans: &[(usize, usize)]) {
         let nx = self.cfg.nx;
         let old = std::mem::take(&mut self.plan[y]);
         let mut row = std::mem::take(&mut self.spare_row);
+        self.build_row_spans(y, &old, spans, &mut row);
+        for (i, gc) in row.cells.iter().enumerate() {
+            self.gen_index[y * nx + gc.x as usize] = i as u32;
+        }
+        self.plan[y] = row;
+        self.spare_row = old;
+    }
+
+    /// The plan of row `y` into `row` (its contents replaced, its buffers reused): the general
+    /// cells in the columns of `spans` (sorted, disjoint ranges `x0..x1`) built afresh, those
+    /// outside taken from `old` (shares, links, drag), whose plans depend only on the kinds of
+    /// their neighbours and on the objects' edges near them; the row's runs of plain fluid
+    /// (the active cells that are not general) follow from the cells' kinds. With one span over
+    /// the whole row this is a rebuild from scratch; with fewer columns, the same plan bit for
+    /// bit as long as nothing outside the spans changed within one cell of them (checked
+    /// against whole-row rebuilds in the tests).
+    fn build_row_spans(
+        &self,
+        y: usize,
+        old: &RowPlan,
+        spans: &[(usize, usize)],
+        row: &mut RowPlan,
+    ) {
+        let nx = self.cfg.nx;
         row.clear();
         let keep = |gc: &GenCell, row: &mut RowPlan| {
             let mut g = gc.clone();
@@ -1799,12 +1778,13 @@ impl<T: Real> Lattice<T> {
         for &(x0, x1) in spans {
             let (x0, x1) = (x0.min(nx), x1.min(nx));
             while i < old.cells.len() && (old.cells[i].x as usize) < x0 {
-                keep(&old.cells[i], &mut row);
+                keep(&old.cells[i], row);
                 i += 1;
             }
             for x in x0..x1 {
+                // solid cells cost nothing (most of a crack band)
                 if self.kind[y * nx + x] != kind::SOLID && self.is_general(y, x) {
-                    self.push_general_cell(y, x, &mut row);
+                    self.push_general_cell(y, x, row);
                 }
             }
             while i < old.cells.len() && (old.cells[i].x as usize) < x1 {
@@ -1812,9 +1792,8 @@ impl<T: Real> Lattice<T> {
             }
         }
         for gc in &old.cells[i..] {
-            keep(gc, &mut row);
+            keep(gc, row);
         }
-        // runs: the active cells that are not general
         let mut run_start: Option<usize> = None;
         let mut next = row.cells.iter().map(|g| g.x as usize).peekable();
         for x in 0..nx {
@@ -1833,14 +1812,8 @@ impl<T: Real> Lattice<T> {
         if let Some(s) = run_start.take() {
             row.runs.push((s as u32, nx as u32));
         }
-        row.forces.clear();
         row.forces
             .resize(row.psm.len() + row.links.len() + row.drags.len(), [0.0; 2]);
-        for (i, gc) in row.cells.iter().enumerate() {
-            self.gen_index[y * nx + gc.x as usize] = i as u32;
-        }
-        self.plan[y] = row;
-        self.spare_row = old;
     }
 
     /// Whether active cell (x, y) takes the general (cell-by-cell) update: not plain fluid,
