@@ -223,6 +223,11 @@ pub struct Model<L: CohesiveLaw> {
     step_bufs: [Vec<f64>; 4],
     mass: Vec<f64>,
     cons: Vec<Constraint>,
+    /// derived from `cons` for the step's passes: per dof whether it is free, and the list of
+    /// the constrained dofs (ascending); rebuilt when `cons_index_valid` is false
+    cons_free: Vec<bool>,
+    cons_list: Vec<u32>,
+    cons_index_valid: bool,
     // elements
     conn: Vec<[u32; 3]>,
     geo: Geometry,
@@ -291,6 +296,9 @@ impl<L: CohesiveLaw> Model<L> {
             step_bufs: Default::default(),
             mass: vec![],
             cons: vec![],
+            cons_free: vec![],
+            cons_list: vec![],
+            cons_index_valid: false,
             conn: vec![],
             geo: Geometry::default(),
             rho_factor: vec![],
@@ -673,6 +681,7 @@ impl<L: CohesiveLaw> Model<L> {
             finite("velocity", v)?;
         }
         self.cons[dof(node as usize, d)] = c;
+        self.cons_index_valid = false;
         self.dt_cache = None;
         Ok(())
     }
@@ -877,14 +886,12 @@ impl<L: CohesiveLaw> Model<L> {
         let denom = 1.0 + h * self.mass_damping;
         let mut absorbing: Vec<usize> = self.absorb.iter().map(|&(a, _)| a as usize).collect();
         absorbing.sort_unstable();
+        self.refresh_constraint_index();
         let mut dk = 0.0;
         for i in 0..n {
             let df = self.f_ext[i] - f_before[i];
             // only the loaded dofs change (the crack faces): the rest is a no-op
-            if df == 0.0
-                || self.cons[i] != Constraint::Free
-                || absorbing.binary_search(&(i / 2)).is_ok()
-            {
+            if df == 0.0 || !self.cons_free[i] || absorbing.binary_search(&(i / 2)).is_ok() {
                 continue;
             }
             let m = self.mass[i / 2];
@@ -1100,6 +1107,7 @@ impl<L: CohesiveLaw> Model<L> {
                 self.cons[2 * n + k] = self.cons[2 * p + k];
             }
         }
+        self.cons_index_valid = false;
         if let Some(r) = self.ritz.as_mut() {
             r.resize(2 * nn, 0.0);
             for &(n, p) in new_nodes {
@@ -1604,29 +1612,54 @@ impl<L: CohesiveLaw> Model<L> {
         self.advance(dt)
     }
 
+    /// Rebuilds the constrained-dof index (`cons_free`, `cons_list`) if `cons` changed.
+    fn refresh_constraint_index(&mut self) {
+        if self.cons_index_valid && self.cons_free.len() == self.cons.len() {
+            return;
+        }
+        self.cons_free.clear();
+        self.cons_free
+            .extend(self.cons.iter().map(|&c| c == Constraint::Free));
+        self.cons_list.clear();
+        self.cons_list.extend(
+            self.cons_free
+                .iter()
+                .enumerate()
+                .filter(|&(_, &free)| !free)
+                .map(|(i, _)| i as u32),
+        );
+        self.cons_index_valid = true;
+    }
+
     fn advance(&mut self, dt: f64) -> Result<(), FemError> {
         let nn = self.num_nodes();
         let c = self.mass_damping;
         let h = 0.5 * dt;
         let t_half = self.time + h;
         let ramp_half = self.ramp(t_half);
-        // 1. half-step velocity v_{n+1/2} = v_n + dt/2 (F_n/m − c v_n − C_abs v_n / m)
+        self.refresh_constraint_index();
+        // 1. half-step velocity v_{n+1/2} = v_n + dt/2 (F_n/m − c v_n − C_abs v_n / m), and
+        //    the damping force C v_n of the damping work's first half (½ Δu · C v_n), in one
+        //    pass; the dashpots and the constrained dofs (short lists) after it
         let [mut vh, mut u_prev, mut damp_force_prev, mut g_new] =
             std::mem::take(&mut self.step_bufs);
-        vh.clear();
+        // (every entry of both is written below: no clearing)
         vh.resize(2 * nn, 0.0);
+        damp_force_prev.resize(2 * nn, 0.0);
         // (loops over slices, node by node: no bounds checks or reloads, same expressions)
         let net = net_nodal_forces(&self.f_ext, &self.f_int, &self.f_coh);
-        for (((vh, v), fi), &m) in vh
+        for ((((vh, d), v), fi), &m) in vh
             .as_chunks_mut::<2>()
             .0
             .iter_mut()
+            .zip(damp_force_prev.as_chunks_mut::<2>().0)
             .zip(self.v.as_chunks::<2>().0)
             .zip(net)
             .zip(&self.mass[..nn])
         {
             for k in 0..2 {
                 vh[k] = v[k] + h * (fi[k] / m - c * v[k]);
+                d[k] = c * m * v[k];
             }
         }
         for &(n, cm) in &self.absorb {
@@ -1635,33 +1668,16 @@ impl<L: CohesiveLaw> Model<L> {
             let (vx, vy) = (self.v[2 * n], self.v[2 * n + 1]);
             vh[2 * n] -= h * (cm[0] * vx + cm[2] * vy) / m;
             vh[2 * n + 1] -= h * (cm[2] * vx + cm[1] * vy) / m;
+            damp_force_prev[2 * n] += cm[0] * vx + cm[2] * vy;
+            damp_force_prev[2 * n + 1] += cm[2] * vx + cm[1] * vy;
         }
-        for i in 0..2 * nn {
+        for &i in &self.cons_list {
+            let i = i as usize;
             match self.cons[i] {
                 Constraint::Free => {}
                 Constraint::Fixed => vh[i] = 0.0,
                 Constraint::Velocity(v) => vh[i] = v * ramp_half,
             }
-        }
-        // damping work, first half: ½ Δu · C v_n
-        damp_force_prev.clear();
-        damp_force_prev.resize(2 * nn, 0.0);
-        for ((d, v), &m) in damp_force_prev
-            .as_chunks_mut::<2>()
-            .0
-            .iter_mut()
-            .zip(self.v.as_chunks::<2>().0)
-            .zip(&self.mass[..nn])
-        {
-            for k in 0..2 {
-                d[k] = c * m * v[k];
-            }
-        }
-        for &(n, cm) in &self.absorb {
-            let n = n as usize;
-            let (vx, vy) = (self.v[2 * n], self.v[2 * n + 1]);
-            damp_force_prev[2 * n] += cm[0] * vx + cm[2] * vy;
-            damp_force_prev[2 * n + 1] += cm[2] * vx + cm[1] * vy;
         }
         // 2. u_{n+1}
         u_prev.clear();
@@ -1699,6 +1715,7 @@ impl<L: CohesiveLaw> Model<L> {
                 }
             }
         }
+        self.refresh_constraint_index();
         let coh_work = self.compute_cohesive_forces();
         self.refresh_external();
         // 4. full-step velocity
@@ -1735,7 +1752,8 @@ impl<L: CohesiveLaw> Model<L> {
             self.v[2 * n] = (a22 * bx - a12 * by) / det;
             self.v[2 * n + 1] = (a11 * by - a12 * bx) / det;
         }
-        for i in 0..2 * nn {
+        for &i in &self.cons_list {
+            let i = i as usize;
             let presc = match self.cons[i] {
                 Constraint::Free => continue,
                 Constraint::Fixed => 0.0,
@@ -1748,32 +1766,44 @@ impl<L: CohesiveLaw> Model<L> {
             let r = m * (presc - vh[i]) / h - fi;
             g_new[i] = self.f_ext[i] + r;
         }
-        // 5. energies
+        // 5. energies: the step's works and the kinetic and strain energies in one pass over
+        //    the nodes (each sum in ascending dof order, as separate loops would take them)
         let mut w_ext = 0.0;
         let mut w_damp = 0.0;
         let mut stag_k = 0.0;
         let mut stag_u = 0.0;
+        let mut kin = 0.0;
+        let mut strain = 0.0;
         {
-            // local slices (no reloads of the fields); the same sums in the same order
             let n2 = 2 * nn;
-            let (u, v, cons, mass) = (&self.u[..n2], &self.v[..n2], &self.cons[..n2], &self.mass);
-            let (f_int, f0, g_prev) = (&self.f_int[..n2], &self.f0[..n2], &self.g_prev);
+            // the previous external force of nodes added by this step's insertions is zero
+            self.g_prev.resize(n2, 0.0);
+            let (u, v, free, mass) = (
+                &self.u[..n2],
+                &self.v[..n2],
+                &self.cons_free[..n2],
+                &self.mass[..nn],
+            );
+            let (f_int, f0, g_prev) = (&self.f_int[..n2], &self.f0[..n2], &self.g_prev[..n2]);
             let (u_prev, g_new, vh, dfp) = (
                 &u_prev[..n2],
                 &g_new[..n2],
                 &vh[..n2],
                 &damp_force_prev[..n2],
             );
-            for i in 0..n2 {
-                let du = u[i] - u_prev[i];
-                let g0 = if i < g_prev.len() { g_prev[i] } else { 0.0 };
-                w_ext += 0.5 * du * (g0 + g_new[i]);
-                let free = cons[i] == Constraint::Free;
-                let fd = if free { c * mass[i / 2] * v[i] } else { 0.0 };
-                let fd0 = if free { dfp[i] } else { 0.0 };
-                w_damp += 0.5 * du * (fd0 + fd);
-                stag_k += 0.5 * mass[i / 2] * vh[i] * vh[i];
-                stag_u += 0.5 * u_prev[i] * (f_int[i] - f0[i]) + 0.5 * f0[i] * (u_prev[i] + u[i]);
+            for (n, &m) in mass.iter().enumerate() {
+                for i in [2 * n, 2 * n + 1] {
+                    let du = u[i] - u_prev[i];
+                    w_ext += 0.5 * du * (g_prev[i] + g_new[i]);
+                    let fd = if free[i] { c * m * v[i] } else { 0.0 };
+                    let fd0 = if free[i] { dfp[i] } else { 0.0 };
+                    w_damp += 0.5 * du * (fd0 + fd);
+                    stag_k += 0.5 * m * vh[i] * vh[i];
+                    stag_u +=
+                        0.5 * u_prev[i] * (f_int[i] - f0[i]) + 0.5 * f0[i] * (u_prev[i] + u[i]);
+                    strain += 0.5 * u[i] * (f_int[i] + f0[i]);
+                }
+                kin += 0.5 * m * (v[2 * n] * v[2 * n] + v[2 * n + 1] * v[2 * n + 1]);
             }
         }
         for &(n, cm) in &self.absorb {
@@ -1795,9 +1825,6 @@ impl<L: CohesiveLaw> Model<L> {
         e.damping += w_damp;
         e.cohesive_work += coh_work;
         e.staggered = stag_k + stag_u;
-        let kin = self.kinetic();
-        let strain = self.strain_energy();
-        let e = &mut self.energies;
         e.kinetic = kin;
         e.strain = strain;
         e.residual =

@@ -257,6 +257,84 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// two recomputed).
 const PLAN_REACH: usize = 3;
 
+/// The rows whose plans an update of the sorted, unique `cells` touches (those within one row
+/// of a recomputed cell, rows wrapping with periodic y, and the rows `extra`), ascending, each
+/// with the recomputed cells of its source rows (up to three ascending runs of `cells`).
+fn plan_rows_to_rebuild<'a>(
+    cells: &'a [u32],
+    extra: &[usize],
+    nx: usize,
+    ny: usize,
+    per_y: bool,
+) -> Vec<(usize, Vec<&'a [u32]>)> {
+    // runs of `cells` by row: (row, run)
+    let mut runs: Vec<(usize, &[u32])> = Vec::new();
+    let mut i = 0;
+    while i < cells.len() {
+        let y = cells[i] as usize / nx;
+        let j = i + cells[i..].partition_point(|&c| c as usize / nx == y);
+        runs.push((y, &cells[i..j]));
+        i = j;
+    }
+    let mut rows: Vec<usize> = Vec::with_capacity(3 * runs.len() + extra.len());
+    rows.extend(extra.iter().filter(|&&y| y < ny));
+    for &(y, _) in &runs {
+        for yy in [y as i64 - 1, y as i64, y as i64 + 1] {
+            let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
+            if yy >= 0 && (yy as usize) < ny {
+                rows.push(yy as usize);
+            }
+        }
+    }
+    rows.sort_unstable();
+    rows.dedup();
+    let wrap = |y: usize, d: i64| -> Option<usize> {
+        let yy = y as i64 + d;
+        let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
+        (yy >= 0 && (yy as usize) < ny).then_some(yy as usize)
+    };
+    rows.into_iter()
+        .map(|yy| {
+            let mut src: Vec<&[u32]> = Vec::with_capacity(3);
+            for &(y, run) in &runs {
+                // a source row once, however many of its neighbours wrap onto `yy`
+                if [-1, 0, 1].iter().any(|&d| wrap(y, d) == Some(yy)) {
+                    src.push(run);
+                }
+            }
+            (yy, src)
+        })
+        .collect()
+}
+
+/// The union of the column ranges [x − PLAN_REACH, x + PLAN_REACH] (clipped to the row) of
+/// the cells of the ascending runs `sources`, as sorted, disjoint ranges `x0..x1` into `out`
+/// (ranges that overlap or touch are one).
+fn merge_column_spans(sources: &[&[u32]], nx: usize, out: &mut Vec<(usize, usize)>) {
+    let mut heads = vec![0usize; sources.len()];
+    loop {
+        // the smallest next column among the runs
+        let mut best: Option<(usize, usize)> = None;
+        for (k, run) in sources.iter().enumerate() {
+            if let Some(&c) = run.get(heads[k]) {
+                let x = c as usize % nx;
+                if best.is_none_or(|(bx, _)| x < bx) {
+                    best = Some((x, k));
+                }
+            }
+        }
+        let Some((x, k)) = best else {
+            break;
+        };
+        heads[k] += 1;
+        let (a, b) = (x.saturating_sub(PLAN_REACH), (x + PLAN_REACH + 1).min(nx));
+        match out.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => out.push((a, b)),
+        }
+    }
+}
+
 /// Default of [`Lattice::set_min_cells_per_task`].
 pub const DEFAULT_MIN_CELLS_PER_TASK: usize = 16_384;
 
@@ -1186,19 +1264,20 @@ impl<T: Real> Lattice<T> {
         }
         obj.set_velocities(velocities)
             .map_err(|_| err("one finite velocity per vertex is required"))?;
-        self.refresh_velocities(k);
+        self.refresh_velocities(&[k]);
         Ok(())
     }
 
-    /// Re-evaluates the solid velocity of every share and bounce-back link of object `k` at
-    /// the boundary point it was taken at (`SolidShare::t`, the link's crossing point), in the
-    /// cell shares and in their copies in the row plans alike.
-    fn refresh_velocities(&mut self, k: usize) {
-        let obj = &self.objects[k];
-        let ko = k as u32;
+    /// Re-evaluates the solid velocity of every share and bounce-back link of the objects `ks`
+    /// at the boundary point it was taken at (`SolidShare::t`, the link's crossing point), in
+    /// the cell shares and in their copies in the row plans alike (one pass for all of them:
+    /// each value depends on its own object only).
+    fn refresh_velocities(&mut self, ks: &[usize]) {
+        let objects = &self.objects;
+        let listed = |o: u32| ks.contains(&(o as usize));
         let refresh = |sh: &mut [SolidShare]| {
-            for s in sh.iter_mut().filter(|s| s.object == ko) {
-                s.v = obj.velocity_on_edge(s.edge as usize, s.t);
+            for s in sh.iter_mut().filter(|s| listed(s.object)) {
+                s.v = objects[s.object as usize].velocity_on_edge(s.edge as usize, s.t);
             }
         };
         for sh in self.shares.values_mut() {
@@ -1206,8 +1285,8 @@ impl<T: Real> Lattice<T> {
         }
         for row in &mut self.plan {
             refresh(&mut row.psm);
-            for l in row.links.iter_mut().filter(|l| l.target == ko) {
-                l.v = obj.velocity_on_edge(l.at.0 as usize, l.at.1);
+            for l in row.links.iter_mut().filter(|l| listed(l.target)) {
+                l.v = objects[l.target as usize].velocity_on_edge(l.at.0 as usize, l.at.1);
             }
         }
     }
@@ -1298,9 +1377,7 @@ impl<T: Real> Lattice<T> {
         if in_place {
             moved.sort_unstable();
             moved.dedup();
-            for k in moved {
-                self.refresh_velocities(k);
-            }
+            self.refresh_velocities(&moved);
         }
         Ok(upd)
     }
@@ -1538,14 +1615,18 @@ impl<T: Real> Lattice<T> {
         upd.cells_closed = closed.len();
         upd.cells_opened = opened.len();
         // sub-grid gap closure of the columns whose cells changed
-        let mut cols: Vec<usize> = if full {
-            (0..nx).collect()
+        let drag_rows = if self.cfg.gap_closure.is_some() {
+            let mut cols: Vec<usize> = if full {
+                (0..nx).collect()
+            } else {
+                cells.iter().map(|&c| c as usize % nx).collect()
+            };
+            cols.sort_unstable();
+            cols.dedup();
+            self.update_gaps(&cols)
         } else {
-            cells.iter().map(|&c| c as usize % nx).collect()
+            Vec::new()
         };
-        cols.sort_unstable();
-        cols.dedup();
-        let drag_rows = self.update_gaps(&cols);
         // rebuild plan rows
         if full {
             self.rebuild_plan_rows(0, ny);
@@ -1554,38 +1635,17 @@ impl<T: Real> Lattice<T> {
             // edges near it, which changed only within the recomputed cells (they reach 2
             // cells beyond every moved edge): rows within one of a recomputed cell are
             // rebuilt, over the columns within PLAN_REACH of that row's recomputed cells
-            // (whole rows with periodic x sides, and where the sub-grid closure's drag changed)
-            let mut spans: Vec<(usize, usize, usize)> = Vec::with_capacity(3 * cells.len());
-            spans.extend(drag_rows.into_iter().map(|y| (y, 0, nx)));
-            for &c in cells {
-                let (x, y) = (c as usize % nx, c as usize / nx);
-                let (a, b) = if per_x {
-                    (0, nx)
-                } else {
-                    (x.saturating_sub(PLAN_REACH), (x + PLAN_REACH + 1).min(nx))
-                };
-                for yy in [y as i64 - 1, y as i64, y as i64 + 1] {
-                    let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
-                    if yy >= 0 && (yy as usize) < ny {
-                        spans.push((yy as usize, a, b));
-                    }
-                }
-            }
-            spans.sort_unstable();
+            // (whole rows with periodic x sides, and where the sub-grid closure's drag changed),
+            // in ascending row order
             let mut merged: Vec<(usize, usize)> = Vec::new();
-            let mut k = 0;
-            while k < spans.len() {
-                let y = spans[k].0;
+            for (yy, sources) in plan_rows_to_rebuild(cells, &drag_rows, nx, ny, per_y) {
                 merged.clear();
-                while k < spans.len() && spans[k].0 == y {
-                    let (_, a, b) = spans[k];
-                    match merged.last_mut() {
-                        Some(last) if a <= last.1 => last.1 = last.1.max(b),
-                        _ => merged.push((a, b)),
-                    }
-                    k += 1;
+                if per_x || drag_rows.contains(&yy) {
+                    merged.push((0, nx));
+                } else {
+                    merge_column_spans(&sources, nx, &mut merged);
                 }
-                self.rebuild_plan_cols(y, &merged);
+                self.rebuild_plan_cols(yy, &merged);
             }
         }
         upd
