@@ -8,7 +8,7 @@
 //! updated once a face has moved 0.002 cells except near the crack tips) and
 //! `scenes/scene_a_seed_lag.toml` (the same scene and mesh with the implicit cubic-law fluid),
 //! runs both at once (the lubrication run, about 25 s, on the second core) with progress bars
-//! (5.5–8 minutes on 2 cores), and writes to `out/scene_a_seed_lag_lattice_fast/` and
+//! (5–8 minutes on 2 cores), and writes to `out/scene_a_seed_lag_lattice_fast/` and
 //! `out/scene_a_seed_lag/`:
 //!
 //! * `scene.toml` — the effective parameters (SI);

@@ -861,8 +861,8 @@ fn former_main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balanc
 /// the floor of `scenes/scene_a_seed_lag.toml` and τ = 0.6; 6–13 min) against all of issue 9's
 /// numbers for a scene, as
 /// `scene_a_lattice_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books`.
-/// Measured (session 12, 757 s on a 2-core AMD VM beside another run; session 13: the same bits
-/// in 364 s): ℓ −1.22 … +0.01 %, w(0)
+/// Measured (session 12, 757 s on a 2-core AMD VM beside another run; the same bits in session 13
+/// in 364 s, in session 14 in 305 s): ℓ −1.22 … +0.01 %, w(0)
 /// +0.44 … +1.31 %, p(0) −0.92 … +5.90 % of the universal solution; ℓ −0.87 … +0.34 %, w(0)
 /// −0.58 … +0.22 % of the lubrication run (12 of 12 within); books −0.28 … +0.27 %; the band
 /// grew 5 times (docs/validation/lattice.md §9).

@@ -291,3 +291,45 @@ fn rekicked_load_acts_over_the_whole_step() {
     assert!(e1.residual.abs() < e0.residual.abs(), "{e1:?} vs {e0:?}");
     assert!(make().rekick_load_change(&[0.0; 3], dt).is_err());
 }
+
+#[test]
+fn conditions_set_between_steps_act_from_the_next_step() {
+    // A free plate under a nodal load steps three times; then one corner is fixed and another
+    // given a prescribed velocity. From the next step on the fixed dofs stand still and the
+    // prescribed one moves at its velocity (the step caches the list of constrained dofs: a
+    // condition set between steps must reach it), and a prescribed dof released to Free
+    // follows its forces again.
+    let mesh = grid(1.0, 1.0, 4, 4, 0.0, 1.0, 1);
+    let mut m = Model::new(mesh, steel(), BilinearLaw::new(1e6, 1e6, 1.0, 0.1).unwrap()).unwrap();
+    let (load, fixed, driven) = (
+        common::grid_node(4, 2, 4),
+        common::grid_node(4, 0, 0),
+        common::grid_node(4, 4, 0),
+    );
+    m.set_nodal_force(load, [1e6, 1e6]).unwrap();
+    let dt = 0.5 * m.stable_time_step().limit;
+    for _ in 0..3 {
+        m.step_with(dt).unwrap();
+    }
+    let (f, d) = (fixed as usize, driven as usize);
+    m.set_constraint(fixed, Dof::X, Constraint::Fixed).unwrap();
+    m.set_constraint(fixed, Dof::Y, Constraint::Fixed).unwrap();
+    m.set_constraint(driven, Dof::X, Constraint::Velocity(2.0))
+        .unwrap();
+    let u0 = m.displacement().to_vec();
+    for _ in 0..5 {
+        m.step_with(dt).unwrap();
+    }
+    let u = m.displacement();
+    assert_eq!(u[2 * f], u0[2 * f]);
+    assert_eq!(u[2 * f + 1], u0[2 * f + 1]);
+    assert_eq!(m.velocity()[2 * f], 0.0);
+    assert!((u[2 * d] - u0[2 * d] - 5.0 * dt * 2.0).abs() < 1e-12 * dt);
+    assert_eq!(m.velocity()[2 * d], 2.0);
+    // released: the dof's velocity follows its forces again
+    m.set_constraint(driven, Dof::X, Constraint::Free).unwrap();
+    for _ in 0..5 {
+        m.step_with(dt).unwrap();
+    }
+    assert_ne!(m.velocity()[2 * d], 2.0);
+}
