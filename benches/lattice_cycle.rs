@@ -1,15 +1,19 @@
-//! One coupling cycle of scene A with the lattice fluid (`scenes/scene_a_lattice.toml`: one FEM
-//! step of n = `lattice.lattice_steps_per_fem_step` lattice steps, the lattice subcycling) and
+//! One coupling cycle of the README's main job, scene A with the lattice fluid at the seed's lag
+//! clock (`scenes/scene_a_seed_lag_lattice_fast.toml`: geometry tolerance, tip zone, growing
+//! band; one FEM step of n = `lattice.lattice_steps_per_fem_step` lattice steps, the lattice
+//! subcycling) and
 //! its parts: the solid's faces at both ends of the step and their interpolation, the lattice's
 //! geometry update (the faces mapped onto the cells they cut: solid fractions, links, wall
 //! velocities), the lattice step (collision, streaming, injection, cavitation floor, face
 //! forces), the force transfer to the face segments (n of each), and the solid's load update
 //! and explicit FEM step (one).
 //!
-//! The scene (h = 1.11 mm, 15 396 T3; Δx = 0.558 mm, 431 × 30 cells) is first run to t = 0.3 s
-//! (crack ℓ ≈ 25 mm), then each part is timed on that state and the whole cycle by stepping on.
-//! The parts are timed separately, so their sum estimates the cycle's cost, printed with the
-//! shares (docs/performance.md).
+//! The scene (h = 1.11 mm, 15 396 T3; Δx = 0.558 mm, τ = 0.6) is first run to t = 0.3 s (crack
+//! ℓ ≈ 18 mm), then each part is timed on that state and the whole cycle by stepping on. The
+//! geometry update alternates between the faces of two consecutive FEM steps (same stations),
+//! so each call moves the tip zone as a step of the run does (a call on unchanged faces moves
+//! nothing). The parts are timed separately, so their sum estimates the cycle's cost, printed
+//! with the shares (docs/performance/coupling.md).
 //!
 //! `cargo bench --bench lattice_cycle -- --warm-up-time 1 --measurement-time 3`
 mod common;
@@ -22,8 +26,8 @@ use hydrofrac_coupling::{FluidModel, FluidStep, SolidModel};
 use std::hint::black_box;
 
 fn scene_at(t: f64) -> KgdScene {
-    let s =
-        SceneSpec::from_toml_str(include_str!("../scenes/scene_a_lattice.toml")).expect("scene");
+    let s = SceneSpec::from_toml_str(include_str!("../scenes/scene_a_seed_lag_lattice_fast.toml"))
+        .expect("scene");
     let mut scene = KgdScene::new(&s).expect("scene builds");
     while scene.cycle().time() < t {
         scene.cycle_mut().step().expect("scene A (lattice) runs");
@@ -42,8 +46,16 @@ fn bench(c: &mut Criterion) {
         dt: h,
         response_time2: 0.0,
     };
-    let now = cy.solid.boundary();
-    let loads = cy.fluid.loads(&now).expect("loads");
+    // two consecutive FEM steps' faces with the same stations (no insertion between them)
+    let (now, next) = loop {
+        let a = cy.solid.boundary();
+        cy.step().expect("cycle step");
+        let b = cy.solid.boundary();
+        if a.same_shape(&b) {
+            break (a, b);
+        }
+    };
+    let loads = cy.fluid.loads(&next).expect("loads");
     println!(
         "scene A (lattice) at t = {:.3} s: {} crack stations, FEM step {dt:.3e} s = {n} lattice \
          steps",
@@ -64,8 +76,10 @@ fn bench(c: &mut Criterion) {
         (
             "lattice: geometry update (n×)",
             n * mean_time(reps, || {
-                cy.fluid.update_geometry(&now, &step).expect("geometry");
-            }),
+                for b in [&now, &next] {
+                    cy.fluid.update_geometry(b, &step).expect("geometry");
+                }
+            }) / 2.0,
         ),
         (
             "lattice: one step + injection + floor + face forces (n×)",
@@ -76,7 +90,7 @@ fn bench(c: &mut Criterion) {
         (
             "transfer: face loads (n×)",
             n * mean_time(reps, || {
-                black_box(cy.fluid.loads(&now).expect("loads"));
+                black_box(cy.fluid.loads(&next).expect("loads"));
             }),
         ),
         (
