@@ -1811,10 +1811,10 @@ impl<L: CohesiveLaw> Model<L> {
             let (vx, vy) = (self.v[2 * n], self.v[2 * n + 1]);
             let fx = cm[0] * vx + cm[2] * vy;
             let fy = cm[2] * vx + cm[1] * vy;
-            if self.cons[2 * n] == Constraint::Free {
+            if self.cons_free[2 * n] {
                 w_damp += 0.5 * (self.u[2 * n] - u_prev[2 * n]) * fx;
             }
-            if self.cons[2 * n + 1] == Constraint::Free {
+            if self.cons_free[2 * n + 1] {
                 w_damp += 0.5 * (self.u[2 * n + 1] - u_prev[2 * n + 1]) * fy;
             }
         }

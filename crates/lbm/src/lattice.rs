@@ -276,23 +276,19 @@ fn plan_rows_to_rebuild<'a>(
         runs.push((y, &cells[i..j]));
         i = j;
     }
-    let mut rows: Vec<usize> = Vec::with_capacity(3 * runs.len() + extra.len());
-    rows.extend(extra.iter().filter(|&&y| y < ny));
-    for &(y, _) in &runs {
-        for yy in [y as i64 - 1, y as i64, y as i64 + 1] {
-            let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
-            if yy >= 0 && (yy as usize) < ny {
-                rows.push(yy as usize);
-            }
-        }
-    }
-    rows.sort_unstable();
-    rows.dedup();
+    // row y + d, wrapped with periodic y, if on the grid
     let wrap = |y: usize, d: i64| -> Option<usize> {
         let yy = y as i64 + d;
         let yy = if per_y { yy.rem_euclid(ny as i64) } else { yy };
         (yy >= 0 && (yy as usize) < ny).then_some(yy as usize)
     };
+    let mut rows: Vec<usize> = Vec::with_capacity(3 * runs.len() + extra.len());
+    rows.extend(extra.iter().filter(|&&y| y < ny));
+    for &(y, _) in &runs {
+        rows.extend([-1, 0, 1].into_iter().filter_map(|d| wrap(y, d)));
+    }
+    rows.sort_unstable();
+    rows.dedup();
     rows.into_iter()
         .map(|yy| {
             let mut src: Vec<&[u32]> = Vec::with_capacity(3);
