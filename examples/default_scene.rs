@@ -53,8 +53,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     bar_lub.set_prefix("lubrication");
     let started = std::time::Instant::now();
     let (lat, lub) = std::thread::scope(|s| {
-        let lub = s.spawn(|| common::run_scene_with(&lubrication, &out_lub, bar_lub, false));
-        let lat = common::run_scene_with(&lattice, &out_lat, bar_lat, true);
+        let lub = s.spawn(|| common::run_scene_with(&lubrication, &out_lub, bar_lub, false, false));
+        let lat = common::run_scene_with(&lattice, &out_lat, bar_lat, true, true);
         let lub = lub
             .join()
             .unwrap_or_else(|_| Err::<_, AnyError>("the lubrication run panicked".into()));

@@ -71,6 +71,7 @@ use hydrofrac_ppr::{PprLaw, PprParameters};
 use hydrofrac_topo::generate::GradedRectangle;
 use hydrofrac_topo::{FacetId, FacetKind, TopoError};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 use thiserror::Error;
 
 /// Errors of building or running a KGD scene.
@@ -117,6 +118,9 @@ pub enum KgdError {
         /// Why.
         reason: &'static str,
     },
+    /// The threads of [`KgdScene::run_with_spinning_helper`] could not be started.
+    #[error("thread pool: {0}")]
+    ThreadPool(String),
     /// Mesh generation failed.
     #[error("mesh: {0}")]
     Mesh(#[from] TopoError),
@@ -1049,6 +1053,50 @@ impl KgdScene {
         rayon::scope(|_| self.run_on_pool(progress))
     }
 
+    /// [`KgdScene::run`] on a rayon pool of its own with two threads, the second kept
+    /// spinning for work between cycles: each coupling cycle hands the fluid's substeps to it
+    /// while the calling thread finishes the solid's step
+    /// ([`hydrofrac_coupling::CouplingCycle::step_overlapped`]), and a thread asleep between
+    /// cycles takes tens of µs to wake on a cycle of about a millisecond. For a machine with a
+    /// core to spare for the whole run: the helper busy-waits throughout, yielding its core to
+    /// the operating system whenever it finds no work. The same results as [`KgdScene::run`]
+    /// (bit for bit).
+    ///
+    /// Errors: those of [`KgdScene::run`]; [`KgdError::ThreadPool`] if the pool's threads
+    /// cannot be started.
+    pub fn run_with_spinning_helper(
+        &mut self,
+        progress: impl FnMut(f64) + Send,
+    ) -> Result<Summary, KgdError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .thread_name(|i| format!("hydrofrac-scene-{i}"))
+            .build()
+            .map_err(|e| KgdError::ThreadPool(e.to_string()))?;
+        let done = AtomicBool::new(false);
+        let done = &done;
+        pool.scope(|s| {
+            // the helper: takes the jobs the run's thread offers (it steals from that thread's
+            // queue, where this job came first, so the run's thread never takes this loop)
+            s.spawn(move |_| {
+                while !done.load(Ordering::Acquire) {
+                    if let Some(rayon::Yield::Idle) | None = rayon::yield_now() {
+                        std::thread::yield_now();
+                    }
+                }
+            });
+            // the helper stops when the run returns, or unwinds
+            struct Stop<'a>(&'a AtomicBool);
+            impl Drop for Stop<'_> {
+                fn drop(&mut self) {
+                    self.0.store(true, Ordering::Release);
+                }
+            }
+            let _stop = Stop(done);
+            self.run_on_pool(progress)
+        })
+    }
+
     fn run_on_pool(&mut self, mut progress: impl FnMut(f64)) -> Result<Summary, KgdError> {
         let start = std::time::Instant::now();
         let t_end = self.spec.run.end_time;
@@ -1067,7 +1115,7 @@ impl KgdScene {
             } else {
                 None
             };
-            let r = self.cycle.step()?;
+            let r = self.cycle.step_overlapped()?;
             if let Some(pre) = pre {
                 self.log_step(r.dt, &pre);
             }

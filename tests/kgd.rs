@@ -582,6 +582,43 @@ fn lattice_scene_is_identical_with_one_and_two_threads() {
     assert_eq!(key(&a), key(&b));
 }
 
+/// The main job's way of running (`KgdScene::run_with_spinning_helper`: in every cycle without
+/// an insertion the fluid's substeps run on a second thread beside the rest of the solid's
+/// step) gives the state of the plain sequential cycle on one thread bit for bit, through the
+/// breakdown and the first insertions (300 cycles of the main job's scene).
+#[test]
+fn overlapped_cycles_on_two_threads_equal_sequential_cycles_on_one() {
+    let mut spec =
+        SceneSpec::from_toml_str(include_str!("../scenes/scene_a_seed_lag_lattice_fast.toml"))
+            .unwrap();
+    // ≈ 300 cycles; the main job's automatic cell size given explicitly (it follows the end
+    // time)
+    spec.run.end_time = 7.85e-3;
+    spec.lattice.cell_size = 5.578e-4;
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (sequential, time, cycles) = one.install(|| {
+        let mut scene = KgdScene::new(&spec).unwrap();
+        let mut cycles = 0;
+        while scene.cycle().time() < spec.run.end_time * (1.0 - 1e-12) {
+            scene.cycle_mut().step().unwrap();
+            cycles += 1;
+        }
+        (scene.sample().0, scene.cycle().time(), cycles)
+    });
+    assert!(cycles > 250, "{cycles} cycles");
+    assert!(
+        sequential.cohesives > 0,
+        "broken down within {cycles} cycles"
+    );
+    let mut scene = KgdScene::new(&spec).unwrap();
+    scene.run_with_spinning_helper(|_| {}).unwrap();
+    assert_eq!(scene.cycle().time().to_bits(), time.to_bits());
+    assert_eq!(scene.sample().0, sequential);
+}
+
 /// Stability at the edges of the lattice (issue 9): BGK at τ = 0.505 is refused with a typed
 /// error naming `lattice.tau`; TRT at τ = 0.505 either stops with a typed coupling error or
 /// runs within the lattice's limits, never a NaN in the history; an injection rate 1e5 × scene

@@ -24,7 +24,10 @@ pub fn exit_code(result: Result<(), Box<dyn std::error::Error>>) -> std::process
 /// Runs `spec` to its end time, writing into `out`.
 pub fn run_scene(spec: &SceneSpec, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let bar = ProgressBar::new(1000);
-    let summary = run_scene_with(spec, out, bar, true)
+    // a lattice run overlaps its fluid and solid on two threads, the second spinning between
+    // cycles; a lubrication run has no such overlap to gain from
+    let lattice = spec.fluid.model == hydrofrac::scene::FluidKind::Lattice;
+    let summary = run_scene_with(spec, out, bar, true, lattice)
         .map_err(|e| e as Box<dyn std::error::Error>)?
         .summary;
     println!("{}", summary_table(&summary));
@@ -50,12 +53,16 @@ pub struct Run {
 }
 
 /// Runs `spec` to its end time with progress on `bar`, writes its outputs into `out` and
-/// returns the run; prints the scene's header line first if `header`.
+/// returns the run; prints the scene's header line first if `header`. With `spinning_helper`
+/// the run takes a pool of two threads of its own, the second spinning for the fluid's
+/// substeps (`KgdScene::run_with_spinning_helper`; the same results): for a run with a core to
+/// spare.
 pub fn run_scene_with(
     spec: &SceneSpec,
     out: &Path,
     bar: ProgressBar,
     header: bool,
+    spinning_helper: bool,
 ) -> Result<Run, Box<dyn std::error::Error + Send + Sync>> {
     let mut scene = KgdScene::new(spec)?;
     if std::env::var_os("KGD_STEP_LOG").is_some() {
@@ -75,10 +82,15 @@ pub fn run_scene_with(
     }
     let t_end = spec.run.end_time;
     bar.set_style(bar_style());
-    let result = scene.run(|t| {
+    let show = |t: f64| {
         bar.set_position((1000.0 * t / t_end) as u64);
         bar.set_message(format!("{t:.3}"));
-    });
+    };
+    let result = if spinning_helper {
+        scene.run_with_spinning_helper(show)
+    } else {
+        scene.run(show)
+    };
     if std::env::var_os("KGD_DEBUG").is_some() {
         let n = scene.history.len();
         for s in scene.history.iter().step_by((n / 60).max(1)) {

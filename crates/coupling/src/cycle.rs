@@ -3,6 +3,8 @@
 use crate::faces::{FaceLoads, PressureReference, SolidBoundary};
 use crate::schedule::InjectionSchedule;
 use crate::{CouplingError, FluidModel, FluidStep, SolidModel, substeps};
+#[cfg(feature = "parallel")]
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Which side takes several substeps per cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,6 +24,20 @@ pub enum LoadInterpolation {
     /// midpoints, so the impulse is the trapezoid of the two).
     Linear,
 }
+
+/// The fluid's substeps: the loads averaged over them and each one's injected volume.
+type Substeps = Result<(Option<FaceLoads>, Vec<f64>), CouplingError>;
+
+/// What runs the fluid's substeps (as `CouplingCycle::fluid_substeps`) and finishes the
+/// solid's step: the solid, the fluid, the configuration, the faces at the start and end of
+/// the step, (t0, dt, n).
+type Overlap<S, F> = fn(
+    &mut S,
+    &mut F,
+    &CycleConfig,
+    (&SolidBoundary, &SolidBoundary),
+    (f64, f64, u64),
+) -> (Substeps, Result<(), <S as SolidModel>::Error>);
 
 /// Settings of a [`CouplingCycle`].
 #[derive(Debug, Clone, PartialEq)]
@@ -150,16 +166,87 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
 
     /// Fluid loads on `b`, converted to the solid's pressure reference.
     fn fluid_loads(&self, b: &SolidBoundary) -> Result<FaceLoads, CouplingError> {
-        let mut l = self
-            .fluid
+        Self::loads_of(&self.fluid, &self.cfg, b)
+    }
+
+    /// [`CouplingCycle::fluid_loads`] of a given fluid and configuration.
+    fn loads_of(
+        fluid: &F,
+        cfg: &CycleConfig,
+        b: &SolidBoundary,
+    ) -> Result<FaceLoads, CouplingError> {
+        let mut l = fluid
             .loads(b)
             .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
-        self.cfg.pressure_reference.to_solid(&mut l, b);
+        cfg.pressure_reference.to_solid(&mut l, b);
         Ok(l)
+    }
+
+    /// The fluid's `n` substeps over [t0, t0 + dt] when the fluid subcycles: the faces
+    /// interpolated from `start` to `end` (`end` itself if their shapes differ), the well rate
+    /// of each substep; returns the loads on `end` averaged over the substeps and each
+    /// substep's injected volume (added to the total in order by the caller).
+    #[allow(clippy::too_many_arguments)]
+    fn fluid_substeps(
+        fluid: &mut F,
+        cfg: &CycleConfig,
+        start: &SolidBoundary,
+        end: &SolidBoundary,
+        t0: f64,
+        dt: f64,
+        n: u64,
+    ) -> Substeps {
+        let interp = start.same_shape(end);
+        let h = dt / n as f64;
+        let mut avg: Option<FaceLoads> = None;
+        let mut injected = Vec::with_capacity(n as usize);
+        for k in 0..n {
+            let b = if interp {
+                start.interpolate(end, (k + 1) as f64 / n as f64)
+            } else {
+                end.clone()
+            };
+            let ta = t0 + k as f64 * h;
+            let q = cfg.schedule.mean_rate(ta, ta + h);
+            fluid
+                .update_geometry(
+                    &b,
+                    &FluidStep {
+                        dt: h,
+                        response_time2: 0.0,
+                    },
+                )
+                .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+            fluid
+                .advance(h, q)
+                .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+            injected.push(q * h);
+            let l = Self::loads_of(fluid, cfg, end)?;
+            match avg.as_mut() {
+                None => {
+                    let mut a = l;
+                    a.scale(1.0 / n as f64);
+                    avg = Some(a);
+                }
+                Some(a) => {
+                    if !a.same_shape(&l) {
+                        return Err(CouplingError::LoadShape);
+                    }
+                    a.axpby(1.0, 1.0 / n as f64, &l);
+                }
+            }
+        }
+        Ok((avg, injected))
     }
 
     /// Runs one cycle.
     pub fn step(&mut self) -> Result<CycleReport, CouplingError> {
+        self.step_inner(None)
+    }
+
+    /// One cycle; `overlap`, if given, runs the fluid's substeps and the rest of a solid step
+    /// that [`SolidModel::begin_advance`] left unfinished (possibly at once, on two threads).
+    fn step_inner(&mut self, overlap: Option<Overlap<S, F>>) -> Result<CycleReport, CouplingError> {
         let dts = Self::step_check("solid stable_time_step", self.solid.stable_time_step())?;
         let dtf = Self::step_check("fluid stable_time_step", self.fluid.stable_time_step())?;
         let t0 = self.time;
@@ -247,49 +334,32 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             self.solid
                 .apply_loads(&loads)
                 .map_err(|e| CouplingError::Solid(Box::new(e)))?;
-            self.solid
-                .advance(dt)
-                .map_err(|e| CouplingError::Solid(Box::new(e)))?;
-            let end = self.solid.boundary();
-            let interp = start.same_shape(&end);
-            topology_changed = !interp;
-            let h = dt / n as f64;
-            let mut avg: Option<FaceLoads> = None;
-            for k in 0..n {
-                let b = if interp {
-                    start.interpolate(&end, (k + 1) as f64 / n as f64)
-                } else {
-                    end.clone()
-                };
-                let ta = t0 + k as f64 * h;
-                let q = self.cfg.schedule.mean_rate(ta, ta + h);
-                self.fluid
-                    .update_geometry(
-                        &b,
-                        &FluidStep {
-                            dt: h,
-                            response_time2: 0.0,
-                        },
-                    )
-                    .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
-                self.fluid
-                    .advance(h, q)
-                    .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
-                self.injected += q * h;
-                let l = self.fluid_loads(&end)?;
-                match avg.as_mut() {
-                    None => {
-                        let mut a = l;
-                        a.scale(1.0 / n as f64);
-                        avg = Some(a);
-                    }
-                    Some(a) => {
-                        if !a.same_shape(&l) {
-                            return Err(CouplingError::LoadShape);
-                        }
-                        a.axpby(1.0, 1.0 / n as f64, &l);
-                    }
+            let solid_err = |e: S::Error| CouplingError::Solid(Box::new(e));
+            let open = match overlap {
+                Some(_) => self.solid.begin_advance(dt).map_err(solid_err)?,
+                None => {
+                    self.solid.advance(dt).map_err(solid_err)?;
+                    false
                 }
+            };
+            let end = self.solid.boundary();
+            topology_changed = !start.same_shape(&end);
+            let (avg, injected) = match overlap {
+                Some(run) if open => {
+                    let (fluid, finished) = run(
+                        &mut self.solid,
+                        &mut self.fluid,
+                        &self.cfg,
+                        (&start, &end),
+                        (t0, dt, n),
+                    );
+                    finished.map_err(solid_err)?;
+                    fluid?
+                }
+                _ => Self::fluid_substeps(&mut self.fluid, &self.cfg, &start, &end, t0, dt, n)?,
+            };
+            for q in injected {
+                self.injected += q;
             }
             self.loads_next = avg;
             (dt, Subcycling::Fluid(n))
@@ -307,5 +377,56 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
             impulse_to_solid: impulse,
             topology_changed,
         })
+    }
+}
+
+#[cfg(feature = "parallel")]
+impl<S: SolidModel + Send, F: FluidModel + Send> CouplingCycle<S, F> {
+    /// [`CouplingCycle::step`] with, when the fluid subcycles, the fluid's substeps and the
+    /// second part of the solid's step run at once (rayon `join`: the calling thread steps the
+    /// fluid, another thread of the pool, if one is free, finishes the solid).
+    ///
+    /// The fluid subcycles on the faces interpolated between the solid's start and end
+    /// positions, with chord velocities: it needs the end positions only, which an explicit
+    /// solid has as soon as it has updated its displacement ([`SolidModel::begin_advance`]),
+    /// before the forces, insertions and energies of the rest of its step. The two parts touch
+    /// disjoint state, so the results are bit-identical to [`CouplingCycle::step`]'s whatever
+    /// the number of threads. A solid step that changes the faces' shape (an insertion) is
+    /// finished first, as in `step`; so is the first cycle and any cycle where the solid
+    /// subcycles.
+    pub fn step_overlapped(&mut self) -> Result<CycleReport, CouplingError> {
+        self.step_inner(Some(Self::finish_beside_fluid))
+    }
+
+    fn finish_beside_fluid(
+        solid: &mut S,
+        fluid: &mut F,
+        cfg: &CycleConfig,
+        (start, end): (&SolidBoundary, &SolidBoundary),
+        (t0, dt, n): (f64, f64, u64),
+    ) -> (Substeps, Result<(), S::Error>) {
+        // the fluid is offered to another thread (each side's state then stays in one core's
+        // caches from cycle to cycle: the solid's begin and finish on the caller's); the caller
+        // finishes the solid, then waits spinning — taking the fluid itself if no thread took
+        // it — rather than sleeping on a latch, whose wake-up costs tens of µs on the ≈ 1 ms
+        // cycle
+        let done = AtomicBool::new(false);
+        let mut fluid_result = None;
+        let solid_result = rayon::scope(|s| {
+            s.spawn(|_| {
+                fluid_result = Some(Self::fluid_substeps(fluid, cfg, start, end, t0, dt, n));
+                done.store(true, Ordering::Release);
+            });
+            let r = solid.finish_advance();
+            while !done.load(Ordering::Acquire) {
+                if let Some(rayon::Yield::Idle) | None = rayon::yield_now() {
+                    std::hint::spin_loop();
+                }
+            }
+            r
+        });
+        let fluid_result =
+            fluid_result.expect("rayon::scope returns after its spawned job has run");
+        (fluid_result, solid_result)
     }
 }

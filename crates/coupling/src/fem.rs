@@ -813,6 +813,35 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
 
     fn advance(&mut self, dt: f64) -> Result<(), Self::Error> {
         self.model.step_with(dt)?;
+        self.after_step(dt);
+        Ok(())
+    }
+
+    /// Begins the FEM step ([`Model::begin_step`]); a step that inserts cohesive elements
+    /// (changes the faces) is finished at once (`false`), any other is left for
+    /// [`SolidModel::finish_advance`] (`true`): its faces are then final.
+    fn begin_advance(&mut self, dt: f64) -> Result<bool, Self::Error> {
+        if self.model.begin_step(dt)? {
+            self.model.finish_step()?;
+            self.after_step(dt);
+            return Ok(false);
+        }
+        self.last_step = Some(dt);
+        Ok(true)
+    }
+
+    fn finish_advance(&mut self) -> Result<(), Self::Error> {
+        self.model.finish_step()?;
+        let dt = self.model.last_time_step();
+        self.after_step(dt);
+        Ok(())
+    }
+}
+
+impl<L: CohesiveLaw> FemSolid<L> {
+    /// After a step of `dt`: the step size the next rekick takes, the stable-step estimate
+    /// after new cohesive elements, the crack's face lists.
+    fn after_step(&mut self, dt: f64) {
         self.last_step = Some(dt);
         let nc = self.model.mesh().num_cohesives();
         if nc != self.last_estimate.1
@@ -829,6 +858,5 @@ impl<L: CohesiveLaw> SolidModel for FemSolid<L> {
             self.last_estimate = (self.model.steps(), nc);
         }
         self.refresh_cache();
-        Ok(())
     }
 }

@@ -421,7 +421,7 @@ impl LatticeConfig {
             conserve_opened_mass: false,
             conserve_closed_mass: false,
             wall_volume_correction: false,
-            min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
+            min_cells_per_task: 2048,
             geometry_tolerance: 0.0,
             tip_zone: 0.0,
             min_fluid_fraction: hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION,
@@ -1384,9 +1384,12 @@ impl LatticeFluid {
         };
         let mut chk = TransferCheck::default();
         let nseg = self.stations - 1;
+        // both faces' forces at once (on two threads if the pool has them), then the books in
+        // face order
+        let all = self.lattice().face_forces_each(self.cfg.samples_per_cell)?;
         for (k, face) in [&c.upper, &c.lower].into_iter().enumerate() {
             let lat = self.lattice();
-            let ff = lat.face_forces(k, self.cfg.samples_per_cell)?;
+            let ff = &all[k];
             let obj = &lat.objects()[k];
             let off = self.offsets[k];
             let mut seg = vec![[0.0; 2]; nseg];

@@ -141,6 +141,22 @@ pub trait SolidModel {
     fn apply_loads(&mut self, loads: &FaceLoads) -> Result<(), Self::Error>;
     /// Advances the solid by `dt` (s).
     fn advance(&mut self, dt: f64) -> Result<(), Self::Error>;
+    /// Advances by `dt` (s) in two parts, so that a fluid can step on the new faces while the
+    /// solid finishes: returns `true` if the step is left unfinished, with
+    /// [`SolidModel::boundary`] already giving the faces at t + dt — shape, node ids, positions,
+    /// inverse masses and time final; the velocities may still be those of the start — and the
+    /// caller then calls [`SolidModel::finish_advance`] before anything else but `boundary`;
+    /// `false` if the step is complete (as [`SolidModel::advance`]). The two parts must give
+    /// the same state as `advance`. Default: `advance`, `false`.
+    fn begin_advance(&mut self, dt: f64) -> Result<bool, Self::Error> {
+        self.advance(dt)?;
+        Ok(false)
+    }
+    /// Finishes a step that [`SolidModel::begin_advance`] left unfinished (default: nothing
+    /// to do, as the default `begin_advance` never leaves one).
+    fn finish_advance(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
     /// The faces as the solid predicts them after `n` substeps of `h` (s) under the loads it
     /// holds now (its *free* motion: no load change from the fluid). The fluid adds its own load
     /// change through [`FluidStep::response_time2`]. Default: linear extrapolation x + n h v,

@@ -116,6 +116,13 @@ pub enum FemError {
         /// Why.
         reason: String,
     },
+    /// [`crate::Model::step_with`] or [`crate::Model::begin_step`] was called while a step
+    /// begun by [`crate::Model::begin_step`] awaits [`crate::Model::finish_step`].
+    #[error("a step begun by begin_step awaits finish_step")]
+    StepInProgress,
+    /// [`crate::Model::finish_step`] was called with no step begun.
+    #[error("finish_step called with no step begun by begin_step")]
+    NoStepInProgress,
     /// An error reported by the topology crate.
     #[error("topology: {0}")]
     Topology(String),

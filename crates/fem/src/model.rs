@@ -264,6 +264,17 @@ pub struct Model<L: CohesiveLaw> {
     extrinsic: Option<ExtrinsicOptions>,
     candidates: Option<Vec<Candidate>>,
     inserted_total: usize,
+    /// A step begun by [`Model::begin_step`] and not yet finished.
+    pending: Option<PendingStep<L>>,
+}
+
+/// What [`Model::begin_step`] leaves for [`Model::finish_step`]: the step size and the facets
+/// the insertion check found at the new displacement (inserted once the bulk forces there are
+/// known, as in one undivided step).
+#[derive(Debug, Clone)]
+struct PendingStep<L: CohesiveLaw> {
+    dt: f64,
+    insert: Vec<(FacetId, L::State, [f64; 2], L)>,
 }
 
 fn dof(node: usize, d: Dof) -> usize {
@@ -294,6 +305,7 @@ impl<L: CohesiveLaw> Model<L> {
             f0: vec![],
             g_prev: vec![],
             step_bufs: Default::default(),
+            pending: None,
             mass: vec![],
             cons: vec![],
             cons_free: vec![],
@@ -1587,6 +1599,9 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// One step at the automatic stable step.
     pub fn step(&mut self) -> Result<f64, FemError> {
+        if self.pending.is_some() {
+            return Err(FemError::StepInProgress);
+        }
         let dt = self.stable_time_step().automatic;
         self.advance(dt)?;
         Ok(dt)
@@ -1602,6 +1617,16 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// One step of size `dt`; error if it exceeds the stable limit (unless the check is off).
     pub fn step_with(&mut self, dt: f64) -> Result<(), FemError> {
+        self.check_step(dt)?;
+        self.advance(dt)
+    }
+
+    /// The checks of [`Model::step_with`] (no step in progress, `dt` positive and, unless the
+    /// check is off, within the stable limit).
+    fn check_step(&mut self, dt: f64) -> Result<(), FemError> {
+        if self.pending.is_some() {
+            return Err(FemError::StepInProgress);
+        }
         positive("dt", dt)?;
         if self.check_dt {
             let lim = self.stable_time_step().limit;
@@ -1609,7 +1634,39 @@ impl<L: CohesiveLaw> Model<L> {
                 return Err(FemError::TimeStepTooLarge { dt, limit: lim });
             }
         }
-        self.advance(dt)
+        Ok(())
+    }
+
+    /// The first part of [`Model::step_with`]: the half-step velocity, the displacement at
+    /// t + dt and the clock, and the insertion check at that displacement. Returns whether
+    /// [`Model::finish_step`] will insert cohesive elements (change the mesh's topology).
+    ///
+    /// Until [`Model::finish_step`], [`Model::displacement`] and [`Model::time`] are those of
+    /// the end of the step, the velocities still those of its start; the forces and energies are
+    /// computed by the finish. `begin_step` then `finish_step` give the same bits as
+    /// `step_with`, so a caller can work with the new displacement (e.g. move a fluid's walls)
+    /// while another thread finishes the step. Between the two calls only read the model.
+    ///
+    /// Errors: those of [`Model::step_with`]; [`FemError::StepInProgress`] if a begun step was
+    /// not finished.
+    pub fn begin_step(&mut self, dt: f64) -> Result<bool, FemError> {
+        self.check_step(dt)?;
+        self.begin_advance(dt);
+        Ok(self.pending.as_ref().is_some_and(|p| !p.insert.is_empty()))
+    }
+
+    /// The rest of a step begun by [`Model::begin_step`]: bulk forces at the new displacement,
+    /// insertions, cohesive forces, full-step velocity and the energy books.
+    ///
+    /// Errors: [`FemError::NoStepInProgress`] without a begun step; else those of
+    /// [`Model::step_with`].
+    pub fn finish_step(&mut self) -> Result<(), FemError> {
+        self.finish_advance()
+    }
+
+    /// Whether a step begun by [`Model::begin_step`] awaits [`Model::finish_step`].
+    pub fn step_in_progress(&self) -> bool {
+        self.pending.is_some()
     }
 
     /// Rebuilds the constrained-dof index (`cons_free`, `cons_list`) if `cons` changed.
@@ -1632,6 +1689,12 @@ impl<L: CohesiveLaw> Model<L> {
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), FemError> {
+        self.begin_advance(dt);
+        self.finish_advance()
+    }
+
+    /// Parts 1–2 of a step and the insertion check (see [`Model::begin_step`]).
+    fn begin_advance(&mut self, dt: f64) {
         let nn = self.num_nodes();
         let c = self.mass_damping;
         let h = 0.5 * dt;
@@ -1641,8 +1704,7 @@ impl<L: CohesiveLaw> Model<L> {
         // 1. half-step velocity v_{n+1/2} = v_n + dt/2 (F_n/m − c v_n − C_abs v_n / m), and
         //    the damping force C v_n of the damping work's first half (½ Δu · C v_n), in one
         //    pass; the dashpots and the constrained dofs (short lists) after it
-        let [mut vh, mut u_prev, mut damp_force_prev, mut g_new] =
-            std::mem::take(&mut self.step_bufs);
+        let [mut vh, mut u_prev, mut damp_force_prev, g_new] = std::mem::take(&mut self.step_bufs);
         // (every entry of both is written below: no clearing)
         vh.resize(2 * nn, 0.0);
         damp_force_prev.resize(2 * nn, 0.0);
@@ -1688,18 +1750,33 @@ impl<L: CohesiveLaw> Model<L> {
         self.time += dt;
         self.last_dt = dt;
         self.steps += 1;
+        // the insertion check at u_{n+1} (it reads the displacement, not the forces)
+        let insert = match self.extrinsic {
+            Some(opts) if self.steps.is_multiple_of(opts.check_every as u64) => {
+                self.insertion_candidates(&opts)
+            }
+            _ => vec![],
+        };
+        self.step_bufs = [vh, u_prev, damp_force_prev, g_new];
+        self.pending = Some(PendingStep { dt, insert });
+    }
+
+    /// Parts 3–5 of a step begun by [`Model::begin_advance`] (see [`Model::finish_step`]).
+    fn finish_advance(&mut self) -> Result<(), FemError> {
+        let Some(PendingStep { dt, insert }) = self.pending.take() else {
+            return Err(FemError::NoStepInProgress);
+        };
+        let c = self.mass_damping;
+        let h = 0.5 * dt;
+        let [mut vh, mut u_prev, mut damp_force_prev, mut g_new] =
+            std::mem::take(&mut self.step_bufs);
         // 3. forces at u_{n+1}, insertion
         self.compute_bulk_forces();
         let mut new_nodes = vec![];
-        if let Some(opts) = self.extrinsic
-            && self.steps.is_multiple_of(opts.check_every as u64)
-        {
-            let list = self.insertion_candidates(&opts);
-            if !list.is_empty() {
-                let (k, nodes) = self.do_insert(list)?;
-                self.inserted_total += k;
-                new_nodes = nodes;
-            }
+        if !insert.is_empty() {
+            let (k, nodes) = self.do_insert(insert)?;
+            self.inserted_total += k;
+            new_nodes = nodes;
         }
         let nn = self.num_nodes();
         if !new_nodes.is_empty() {

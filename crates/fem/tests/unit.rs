@@ -292,6 +292,69 @@ fn rekicked_load_acts_over_the_whole_step() {
     assert!(make().rekick_load_change(&[0.0; 3], dt).is_err());
 }
 
+/// `begin_step` then `finish_step` is `step_with` (the same displacements, velocities and
+/// energy books at every step) through steps that insert cohesive elements: the insertion
+/// check, moved before the bulk forces, reads the displacement only, and `begin_step` says
+/// beforehand whether the finish will insert. Between the two the displacement and the clock
+/// are the step's end, the velocities its start's; a step begun and not finished refuses
+/// another, a finish without a begun step is an error.
+#[test]
+fn begun_and_finished_steps_equal_whole_steps_through_insertions() {
+    let nx = 8;
+    let make = || {
+        let mesh = grid(1.0, 1.0, nx, nx, 0.1, 1.0, 3);
+        let law = BilinearLaw::new(1e6, 1e6, 10.0, 0.01).unwrap();
+        let mut m = Model::new(mesh, steel(), law).unwrap();
+        for i in 0..=nx {
+            let (bottom, top) = (common::grid_node(nx, i, 0), common::grid_node(nx, i, nx));
+            m.set_constraint(bottom, Dof::Y, Constraint::Velocity(-1e-3))
+                .unwrap();
+            m.set_constraint(top, Dof::Y, Constraint::Velocity(1e-3))
+                .unwrap();
+        }
+        m.set_constraint(common::grid_node(nx, 0, 0), Dof::X, Constraint::Fixed)
+            .unwrap();
+        m.enable_extrinsic(ExtrinsicOptions {
+            criterion: InsertionCriterion::Separate,
+            check_every: 1,
+            strengths: StrengthField::Uniform,
+        })
+        .unwrap();
+        m.set_time_step_check(false);
+        m
+    };
+    let (mut whole, mut split) = (make(), make());
+    let dt = 0.5 * whole.stable_time_step().limit;
+    assert!(matches!(
+        split.finish_step(),
+        Err(FemError::NoStepInProgress)
+    ));
+    let mut inserting_steps = 0;
+    for _ in 0..600 {
+        whole.step_with(dt).unwrap();
+        let before = split.mesh().num_cohesives();
+        let v0 = split.velocity().to_vec();
+        let inserts = split.begin_step(dt).unwrap();
+        assert!(split.step_in_progress());
+        // (the whole step may have added nodes: the insertion comes with the finish)
+        let n = split.displacement().len();
+        assert_eq!(split.displacement(), &whole.displacement()[..n]);
+        assert_eq!(split.time(), whole.time());
+        assert_eq!(split.velocity(), &v0[..]);
+        assert!(matches!(split.step_with(dt), Err(FemError::StepInProgress)));
+        assert!(matches!(split.step(), Err(FemError::StepInProgress)));
+        split.finish_step().unwrap();
+        assert!(!split.step_in_progress());
+        assert_eq!(inserts, split.mesh().num_cohesives() > before);
+        inserting_steps += usize::from(inserts);
+        assert_eq!(split.displacement(), whole.displacement());
+        assert_eq!(split.velocity(), whole.velocity());
+        assert_eq!(split.energies(), whole.energies());
+    }
+    assert!(inserting_steps > 0, "the pull inserts cohesive elements");
+    assert_eq!(split.mesh().num_cohesives(), whole.mesh().num_cohesives());
+}
+
 #[test]
 fn conditions_set_between_steps_act_from_the_next_step() {
     // A free plate under a nodal load steps three times; then one corner is fixed and another

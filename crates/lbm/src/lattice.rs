@@ -331,6 +331,9 @@ fn merge_column_spans(sources: &[&[u32]], nx: usize, out: &mut Vec<(usize, usize
     }
 }
 
+/// Most rows one parallel task of a plan rebuild takes (a row's rebuild costs ≈ 1–10 µs).
+const PLAN_ROWS_PER_TASK: usize = 4;
+
 /// Default of [`Lattice::set_min_cells_per_task`].
 pub const DEFAULT_MIN_CELLS_PER_TASK: usize = 16_384;
 
@@ -526,8 +529,8 @@ pub struct Lattice<T: Real = f64> {
     col_edges: Vec<Vec<Vec<u32>>>,
     sources: BTreeMap<u32, f64>,
     plan: Vec<RowPlan>,
-    /// the buffers of a row plan being rebuilt column-wise (`rebuild_plan_cols`)
-    spare_row: RowPlan,
+    /// the buffers of row plans replaced by rebuilds (`rebuild_plans`), lent to the next
+    spare_rows: Vec<RowPlan>,
     gen_index: Vec<u32>,
     mark: Vec<bool>,
     /// fewest cells (whole rows) one parallel task of `step` takes
@@ -550,9 +553,11 @@ pub struct Lattice<T: Real = f64> {
 /// The cell states [`Lattice::face_forces`] has computed in one call: `slot[c]` indexes
 /// `states` (or is `u32::MAX`), reset after each call, so a call costs no allocation or clearing
 /// of a grid-sized array once the lattice has been sampled. Behind a mutex so that
-/// `face_forces` takes `&self` (and the lattice stays `Sync`); a clone starts empty.
+/// `face_forces` takes `&self` (and the lattice stays `Sync`); a clone starts empty. Two of
+/// them, object k taking cache k mod 2, so that [`Lattice::face_forces_each`] evaluates the two
+/// faces of a crack at once.
 #[derive(Debug, Default)]
-struct FaceCache(std::sync::Mutex<FaceCacheData>);
+struct FaceCache([std::sync::Mutex<FaceCacheData>; 2]);
 
 #[derive(Debug, Default)]
 struct FaceCacheData {
@@ -749,7 +754,7 @@ impl<T: Real> Lattice<T> {
             wall: None,
             face_cache: FaceCache::default(),
             plan: vec![RowPlan::default(); cfg.ny],
-            spare_row: RowPlan::default(),
+            spare_rows: Vec::new(),
             gen_index: vec![NONE; n],
             mark: Vec::new(),
             min_cells_per_task: DEFAULT_MIN_CELLS_PER_TASK,
@@ -1633,16 +1638,20 @@ impl<T: Real> Lattice<T> {
             // rebuilt, over the columns within PLAN_REACH of that row's recomputed cells
             // (whole rows with periodic x sides, and where the sub-grid closure's drag changed),
             // in ascending row order
-            let mut merged: Vec<(usize, usize)> = Vec::new();
-            for (yy, sources) in plan_rows_to_rebuild(cells, &drag_rows, nx, ny, per_y) {
-                merged.clear();
-                if per_x || drag_rows.contains(&yy) {
-                    merged.push((0, nx));
-                } else {
-                    merge_column_spans(&sources, nx, &mut merged);
-                }
-                self.rebuild_plan_cols(yy, &merged);
-            }
+            let jobs: Vec<(usize, Vec<(usize, usize)>)> =
+                plan_rows_to_rebuild(cells, &drag_rows, nx, ny, per_y)
+                    .into_iter()
+                    .map(|(yy, sources)| {
+                        let mut merged = Vec::new();
+                        if per_x || drag_rows.contains(&yy) {
+                            merged.push((0, nx));
+                        } else {
+                            merge_column_spans(&sources, nx, &mut merged);
+                        }
+                        (yy, merged)
+                    })
+                    .collect();
+            self.rebuild_plans(&jobs);
         }
         upd
     }
@@ -1773,9 +1782,9 @@ impl<T: Real> Lattice<T> {
 
     fn rebuild_plan_rows(&mut self, y0: usize, y1: usize) {
         let nx = self.cfg.nx;
-        for y in y0..y1 {
-            self.rebuild_plan_cols(y, &[(0, nx)]);
-        }
+        let jobs: Vec<(usize, Vec<(usize, usize)>)> =
+            (y0..y1).map(|y| (y, vec![(0, nx)])).collect();
+        self.rebuild_plans(&jobs);
     }
 
     /// The plan of row `y` built afresh into `row` (its contents replaced, its buffers reused).
@@ -1783,18 +1792,30 @@ impl<T: Real> Lattice<T> {
         self.build_row_spans(y, &RowPlan::default(), &[(0, self.cfg.nx)], row);
     }
 
-    /// Rebuilds the plan of row `y` in the columns of `spans` only ([`Self::build_row_spans`]
-    /// with the row's current plan), its old plan lending its buffers to the next rebuild.
-    fn rebuild_plan_cols(&mut self, y: usize, spans: &[(usize, usize)]) {
+    /// Rebuilds the plans of rows `jobs[i].0` (distinct) in the columns of `jobs[i].1` only
+    /// ([`Self::build_row_spans`] with each row's current plan), the rows on the current rayon
+    /// pool in parallel: a row's plan reads the cells' kinds and the objects, never another
+    /// row's plan, so the plans are those of rebuilding the rows one by one. The replaced
+    /// plans lend their buffers to the next rebuilds.
+    fn rebuild_plans(&mut self, jobs: &[(usize, Vec<(usize, usize)>)]) {
         let nx = self.cfg.nx;
-        let old = std::mem::take(&mut self.plan[y]);
-        let mut row = std::mem::take(&mut self.spare_row);
-        self.build_row_spans(y, &old, spans, &mut row);
-        for (i, gc) in row.cells.iter().enumerate() {
-            self.gen_index[y * nx + gc.x as usize] = i as u32;
+        let mut rows: Vec<RowPlan> = (0..jobs.len())
+            .map(|_| self.spare_rows.pop().unwrap_or_default())
+            .collect();
+        {
+            let this = &*self;
+            rows.par_iter_mut()
+                .zip(jobs)
+                .with_max_len(PLAN_ROWS_PER_TASK)
+                .for_each(|(row, (y, spans))| this.build_row_spans(*y, &this.plan[*y], spans, row));
         }
-        self.plan[y] = row;
-        self.spare_row = old;
+        for (row, &(y, _)) in rows.into_iter().zip(jobs) {
+            for (i, gc) in row.cells.iter().enumerate() {
+                self.gen_index[y * nx + gc.x as usize] = i as u32;
+            }
+            let old = std::mem::replace(&mut self.plan[y], row);
+            self.spare_rows.push(old);
+        }
     }
 
     /// The plan of row `y` into `row` (its contents replaced, its buffers reused): the general
@@ -2562,6 +2583,19 @@ impl<T: Real> Lattice<T> {
         inside
     }
 
+    /// [`Lattice::face_forces`] of every object, in object order, the objects on the current
+    /// rayon pool in parallel (the same values as one call per object, whatever the thread
+    /// count).
+    ///
+    /// Errors: those of [`Lattice::face_forces`].
+    pub fn face_forces_each(&self, samples_per_cell: f64) -> Result<Vec<Vec<[f64; 2]>>, LbmError> {
+        (0..self.objects.len())
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|k| self.face_forces(k, samples_per_cell))
+            .collect()
+    }
+
     /// Face traction per edge of object `k`: ∫ (−δp n + σ'·n) ds along each edge, with δp and
     /// the viscous stress σ' interpolated (bilinear over active cells, renormalised) at
     /// `samples_per_cell` points per cell length; n points from the solid into the fluid.
@@ -2584,9 +2618,7 @@ impl<T: Real> Lattice<T> {
         let (nx, ny) = (self.cfg.nx as i64, self.cfg.ny as i64);
         // a poisoned lock only means an earlier call panicked mid-way: its slots are reset
         // below before use
-        let mut guard = self
-            .face_cache
-            .0
+        let mut guard = self.face_cache.0[k % 2]
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         let cache = &mut *guard;
