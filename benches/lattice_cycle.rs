@@ -13,7 +13,8 @@
 //! geometry update alternates between the faces of two consecutive FEM steps (same stations),
 //! so each call moves the tip zone as a step of the run does (a call on unchanged faces moves
 //! nothing). The parts are timed separately, so their sum estimates the cycle's cost, printed
-//! with the shares (docs/performance/coupling.md).
+//! with the shares (docs/performance/coupling.md), and the whole cycle once more as the main
+//! job runs it (`CouplingCycle::step_overlapped` beside a spinning helper thread).
 //!
 //! `cargo bench --bench lattice_cycle -- --warm-up-time 1 --measurement-time 3`
 mod common;
@@ -105,6 +106,19 @@ fn bench(c: &mut Criterion) {
         cy.step().expect("cycle step");
     });
     print_shares(&parts, whole);
+    // the main job's way: the fluid's substeps on a second, spinning thread beside the rest of
+    // the FEM step (same bits)
+    let overlapped = hydrofrac::kgd::with_spinning_helper(|| {
+        mean_time(reps, || {
+            cy.step_overlapped().expect("cycle step");
+        })
+    })
+    .expect("a pool of two threads");
+    println!(
+        "whole cycle overlapped on two threads: {:.1} µs = {:.3} × the sequential cycle",
+        overlapped * 1e6,
+        overlapped / whole
+    );
 
     let mut g = c.benchmark_group("scene_a_lattice_cycle");
     g.sample_size(20);

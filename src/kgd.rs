@@ -1068,33 +1068,7 @@ impl KgdScene {
         &mut self,
         progress: impl FnMut(f64) + Send,
     ) -> Result<Summary, KgdError> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .thread_name(|i| format!("hydrofrac-scene-{i}"))
-            .build()
-            .map_err(|e| KgdError::ThreadPool(e.to_string()))?;
-        let done = AtomicBool::new(false);
-        let done = &done;
-        pool.scope(|s| {
-            // the helper: takes the jobs the run's thread offers (it steals from that thread's
-            // queue, where this job came first, so the run's thread never takes this loop)
-            s.spawn(move |_| {
-                while !done.load(Ordering::Acquire) {
-                    if let Some(rayon::Yield::Idle) | None = rayon::yield_now() {
-                        std::thread::yield_now();
-                    }
-                }
-            });
-            // the helper stops when the run returns, or unwinds
-            struct Stop<'a>(&'a AtomicBool);
-            impl Drop for Stop<'_> {
-                fn drop(&mut self) {
-                    self.0.store(true, Ordering::Release);
-                }
-            }
-            let _stop = Stop(done);
-            self.run_on_pool(progress)
-        })
+        with_spinning_helper(|| self.run_on_pool(progress))?
     }
 
     fn run_on_pool(&mut self, mut progress: impl FnMut(f64)) -> Result<Summary, KgdError> {
@@ -1970,4 +1944,41 @@ pub fn summary_table(s: &Summary) -> String {
         ));
     }
     out
+}
+
+/// Runs `op` on a rayon pool of its own with two threads, the second kept spinning for work
+/// while `op` runs (it takes the jobs `op`'s thread offers, such as the fluid's substeps of
+/// [`hydrofrac_coupling::CouplingCycle::step_overlapped`], without the tens of µs a sleeping
+/// thread takes to wake). The helper busy-waits until `op` returns or unwinds, yielding its
+/// core to the operating system whenever it finds no work: for a machine with a core to spare.
+///
+/// Errors: [`KgdError::ThreadPool`] if the pool's threads cannot be started.
+pub fn with_spinning_helper<R: Send>(op: impl FnOnce() -> R + Send) -> Result<R, KgdError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .thread_name(|i| format!("hydrofrac-scene-{i}"))
+        .build()
+        .map_err(|e| KgdError::ThreadPool(e.to_string()))?;
+    let done = AtomicBool::new(false);
+    let done = &done;
+    Ok(pool.scope(|s| {
+        // the helper: takes the jobs `op`'s thread offers (it steals from that thread's queue,
+        // where this job came first, so `op`'s thread never takes this loop itself)
+        s.spawn(move |_| {
+            while !done.load(Ordering::Acquire) {
+                if let Some(rayon::Yield::Idle) | None = rayon::yield_now() {
+                    std::thread::yield_now();
+                }
+            }
+        });
+        // the helper stops when `op` returns, or unwinds
+        struct Stop<'a>(&'a AtomicBool);
+        impl Drop for Stop<'_> {
+            fn drop(&mut self) {
+                self.0.store(true, Ordering::Release);
+            }
+        }
+        let _stop = Stop(done);
+        op()
+    }))
 }

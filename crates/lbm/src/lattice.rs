@@ -331,6 +331,9 @@ fn merge_column_spans(sources: &[&[u32]], nx: usize, out: &mut Vec<(usize, usize
     }
 }
 
+/// Fewest listed cells one parallel task of a geometry update's area pass takes.
+const AREA_CELLS_PER_TASK: usize = 64;
+
 /// Most rows one parallel task of a plan rebuild takes (a row's rebuild costs ≈ 1–10 µs).
 const PLAN_ROWS_PER_TASK: usize = 4;
 
@@ -1386,33 +1389,40 @@ impl<T: Real> Lattice<T> {
     fn recompute_cells(&mut self, cells: &[u32], full: bool) -> GeometryUpdate {
         let nx = self.cfg.nx;
         let tau = self.cfg.tau;
-        // per cell list of (object, eps)
-        let mut acc: Vec<(u32, u32, f64)> = Vec::new();
-        for (o, obj) in self.objects.iter().enumerate() {
-            let bb = obj.bbox();
-            let cols = &self.col_edges[o];
-            let visit = |c: u32, acc: &mut Vec<(u32, u32, f64)>| {
-                let x = c as usize % nx;
-                if let Some(e) = object_area_in_cell(obj, bb, &cols[x], x, c as usize / nx) {
-                    acc.push((c, o as u32, e));
+        // per cell list of (object, eps): each object's areas in its cells, in parallel over
+        // the objects and their rows or cells (a cell's area reads only the object; rayon's
+        // collect keeps the sequential order)
+        let per_object: Vec<Vec<(u32, u32, f64)>> = (0..self.objects.len())
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|o| {
+                let obj = &self.objects[o];
+                let bb = obj.bbox();
+                let cols = &self.col_edges[o];
+                let area = |c: u32| {
+                    let x = c as usize % nx;
+                    object_area_in_cell(obj, bb, &cols[x], x, c as usize / nx)
+                        .map(|e| (c, o as u32, e))
+                };
+                if full {
+                    let x0 = (bb[0].floor().max(0.0) as usize).min(nx - 1);
+                    let x1 = (bb[2].floor().max(0.0) as usize).min(nx - 1);
+                    let y0 = (bb[1].floor().max(0.0) as usize).min(self.cfg.ny - 1);
+                    let y1 = (bb[3].floor().max(0.0) as usize).min(self.cfg.ny - 1);
+                    (y0..=y1)
+                        .into_par_iter()
+                        .flat_map_iter(|y| (x0..=x1).filter_map(move |x| area((y * nx + x) as u32)))
+                        .collect()
+                } else {
+                    cells
+                        .par_iter()
+                        .with_min_len(AREA_CELLS_PER_TASK)
+                        .filter_map(|&c| area(c))
+                        .collect()
                 }
-            };
-            if full {
-                let x0 = (bb[0].floor().max(0.0) as usize).min(nx - 1);
-                let x1 = (bb[2].floor().max(0.0) as usize).min(nx - 1);
-                let y0 = (bb[1].floor().max(0.0) as usize).min(self.cfg.ny - 1);
-                let y1 = (bb[3].floor().max(0.0) as usize).min(self.cfg.ny - 1);
-                for y in y0..=y1 {
-                    for x in x0..=x1 {
-                        visit((y * nx + x) as u32, &mut acc);
-                    }
-                }
-            } else {
-                for &c in cells {
-                    visit(c, &mut acc);
-                }
-            }
-        }
+            })
+            .collect();
+        let mut acc: Vec<(u32, u32, f64)> = per_object.into_iter().flatten().collect();
         acc.sort_by_key(|t| (t.0, t.1));
         // old state of the cells
         let old_active: Vec<bool> = self.kind.iter().map(|&k| k != kind::SOLID).collect();
