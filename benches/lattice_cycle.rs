@@ -107,7 +107,11 @@ fn bench(c: &mut Criterion) {
     });
     print_shares(&parts, whole);
     // the main job's way: the fluid's substeps on a second, spinning thread beside the rest of
-    // the FEM step (same bits)
+    // the FEM step, the lattice's parts split at 2048 cells as `run_with_spinning_helper` sets
+    // them (same bits)
+    if let Some(l) = cy.fluid.lattice_mut() {
+        l.set_min_cells_per_task(2048);
+    }
     let overlapped = hydrofrac::kgd::with_spinning_helper(|| {
         mean_time(reps, || {
             cy.step_overlapped().expect("cycle step");

@@ -1068,6 +1068,11 @@ impl KgdScene {
         &mut self,
         progress: impl FnMut(f64) + Send,
     ) -> Result<Summary, KgdError> {
+        // with a thread to take them, the lattice's steps, geometry updates and face forces
+        // split (a crack band of 431 × 31 cells is below the default task size)
+        if let Some(l) = self.cycle.fluid.lattice_mut() {
+            l.set_min_cells_per_task(HELPER_MIN_CELLS_PER_TASK);
+        }
         with_spinning_helper(|| self.run_on_pool(progress))?
     }
 
@@ -1945,6 +1950,9 @@ pub fn summary_table(s: &Summary) -> String {
     }
     out
 }
+
+/// Fewest lattice cells per parallel task in [`KgdScene::run_with_spinning_helper`].
+const HELPER_MIN_CELLS_PER_TASK: usize = 2048;
 
 /// Runs `op` on a rayon pool of its own with two threads, the second kept spinning for work
 /// while `op` runs (it takes the jobs `op`'s thread offers, such as the fluid's substeps of

@@ -41,6 +41,13 @@ impl SceneFluid {
             SceneFluid::Lubrication(_) => None,
         }
     }
+    /// The lattice fluid, mutably, if this is one.
+    pub fn lattice_mut(&mut self) -> Option<&mut LatticeFluid> {
+        match self {
+            SceneFluid::Lattice(f) => Some(f),
+            SceneFluid::Lubrication(_) => None,
+        }
+    }
 }
 
 impl FluidModel for SceneFluid {

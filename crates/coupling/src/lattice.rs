@@ -421,7 +421,7 @@ impl LatticeConfig {
             conserve_opened_mass: false,
             conserve_closed_mass: false,
             wall_volume_correction: false,
-            min_cells_per_task: 2048,
+            min_cells_per_task: hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK,
             geometry_tolerance: 0.0,
             tip_zone: 0.0,
             min_fluid_fraction: hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION,
@@ -1221,6 +1221,17 @@ impl LatticeFluid {
             wall_correction: self.wall.0 / P0 * dx2,
             wall_correction_gross: self.wall.1 / P0 * dx2,
             dry: -self.dry / P0 * dx2,
+        }
+    }
+
+    /// Sets [`LatticeConfig::min_cells_per_task`] of this fluid and its lattice (kept when the
+    /// band grows): the fewest cells one parallel task of a lattice step takes, and whether the
+    /// geometry updates and face forces split across threads at all (only on a lattice of at
+    /// least that many cells). Results do not depend on it.
+    pub fn set_min_cells_per_task(&mut self, n: usize) {
+        self.cfg.min_cells_per_task = n.max(1);
+        if let Some(l) = self.lattice.as_mut() {
+            l.set_min_cells_per_task(n);
         }
     }
 

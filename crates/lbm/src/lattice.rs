@@ -1392,9 +1392,11 @@ impl<T: Real> Lattice<T> {
         // per cell list of (object, eps): each object's areas in its cells, in parallel over
         // the objects and their rows or cells (a cell's area reads only the object; rayon's
         // collect keeps the sequential order)
+        let task = self.small_task_len();
         let per_object: Vec<Vec<(u32, u32, f64)>> = (0..self.objects.len())
             .into_par_iter()
-            .with_max_len(1)
+            .with_min_len(task)
+            .with_max_len(task)
             .map(|o| {
                 let obj = &self.objects[o];
                 let bb = obj.bbox();
@@ -1409,14 +1411,15 @@ impl<T: Real> Lattice<T> {
                     let x1 = (bb[2].floor().max(0.0) as usize).min(nx - 1);
                     let y0 = (bb[1].floor().max(0.0) as usize).min(self.cfg.ny - 1);
                     let y1 = (bb[3].floor().max(0.0) as usize).min(self.cfg.ny - 1);
-                    (y0..=y1)
+                    (y0..y1 + 1)
                         .into_par_iter()
+                        .with_min_len(task)
                         .flat_map_iter(|y| (x0..=x1).filter_map(move |x| area((y * nx + x) as u32)))
                         .collect()
                 } else {
                     cells
                         .par_iter()
-                        .with_min_len(AREA_CELLS_PER_TASK)
+                        .with_min_len(AREA_CELLS_PER_TASK.max(task))
                         .filter_map(|&c| area(c))
                         .collect()
                 }
@@ -1813,10 +1816,12 @@ impl<T: Real> Lattice<T> {
             .map(|_| self.spare_rows.pop().unwrap_or_default())
             .collect();
         {
+            let t = self.small_task_len();
             let this = &*self;
             rows.par_iter_mut()
                 .zip(jobs)
-                .with_max_len(PLAN_ROWS_PER_TASK)
+                .with_min_len(t)
+                .with_max_len(PLAN_ROWS_PER_TASK.max(t))
                 .for_each(|(row, (y, spans))| this.build_row_spans(*y, &this.plan[*y], spans, row));
         }
         for (row, &(y, _)) in rows.into_iter().zip(jobs) {
@@ -2159,6 +2164,18 @@ impl<T: Real> Lattice<T> {
                     .any(|(i, g)| self.gen_index[y * self.cfg.nx + g.x as usize] != i as u32)
             })
             .collect()
+    }
+
+    /// Fewest items one parallel task of the geometry updates and face forces takes: 1 when
+    /// the grid has at least [`Lattice::set_min_cells_per_task`] cells (split them), else
+    /// `usize::MAX` (one task: a small lattice is not worth splitting, least of all on a pool
+    /// whose threads are busy elsewhere). Results do not depend on it.
+    fn small_task_len(&self) -> usize {
+        if self.cfg.nx * self.cfg.ny >= self.min_cells_per_task {
+            1
+        } else {
+            usize::MAX
+        }
     }
 
     /// Fewest cells (whole rows) one parallel task of [`Self::step`] takes (default
@@ -2601,7 +2618,8 @@ impl<T: Real> Lattice<T> {
     pub fn face_forces_each(&self, samples_per_cell: f64) -> Result<Vec<Vec<[f64; 2]>>, LbmError> {
         (0..self.objects.len())
             .into_par_iter()
-            .with_max_len(1)
+            .with_min_len(self.small_task_len())
+            .with_max_len(self.small_task_len())
             .map(|k| self.face_forces(k, samples_per_cell))
             .collect()
     }
