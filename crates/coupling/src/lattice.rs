@@ -357,7 +357,8 @@ pub struct LatticeConfig {
     /// Fewest cells one parallel task of a lattice step takes
     /// (`hydrofrac_lbm::Lattice::set_min_cells_per_task`; default
     /// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`): a crack band smaller than that is stepped
-    /// by one task. Results do not depend on it.
+    /// by one task, and its geometry updates and face forces are not split either. Results do
+    /// not depend on it.
     pub min_cells_per_task: usize,
     /// Geometry tolerance (lattice cells, in [0, [`MAX_GEOMETRY_TOLERANCE`]]; default 0). While no face vertex has
     /// moved more than this since the last full geometry update (and the crack has the same

@@ -2181,7 +2181,8 @@ impl<T: Real> Lattice<T> {
     /// Fewest cells (whole rows) one parallel task of [`Self::step`] takes (default
     /// [`DEFAULT_MIN_CELLS_PER_TASK`]; 0 is taken as 1). A smaller grid — a crack band of a
     /// few hundred by a few tens of cells — is stepped by one task, run inline by the worker
-    /// that meets it instead of waking another thread for a few microseconds of work. Results
+    /// that meets it instead of waking another thread for a few microseconds of work; its
+    /// geometry updates and [`Lattice::face_forces_each`] are then not split either. Results
     /// do not depend on it (the rows are independent); 1 gives one row per task, which the
     /// determinism tests use.
     pub fn set_min_cells_per_task(&mut self, n: usize) {
@@ -2616,10 +2617,11 @@ impl<T: Real> Lattice<T> {
     ///
     /// Errors: those of [`Lattice::face_forces`].
     pub fn face_forces_each(&self, samples_per_cell: f64) -> Result<Vec<Vec<[f64; 2]>>, LbmError> {
+        let task = self.small_task_len();
         (0..self.objects.len())
             .into_par_iter()
-            .with_min_len(self.small_task_len())
-            .with_max_len(self.small_task_len())
+            .with_min_len(task)
+            .with_max_len(task)
             .map(|k| self.face_forces(k, samples_per_cell))
             .collect()
     }
