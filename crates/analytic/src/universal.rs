@@ -27,8 +27,8 @@
 //! γ is eliminated with the volume condition, γ = (2∫₀¹Ω̄)^{−1/2}. The relative lubrication
 //! residual is collocated at M = 2N + 8 points θᵢ = (i − ½)π/(2M) (clustered towards the
 //! tip in ξ), the tip condition is added as a heavily weighted equation, and the
-//! over-determined nonlinear system is solved by Levenberg–Marquardt (QR of the augmented,
-//! column-scaled Jacobian). The energy balance and the residual between collocation
+//! over-determined nonlinear system is solved by Levenberg–Marquardt (faer's blocked QR of
+//! the augmented, column-scaled Jacobian). The energy balance and the residual between collocation
 //! points are *not* imposed; they are diagnostics ([`UniversalKgd::energy_balance`],
 //! [`UniversalKgd::lubrication_residual`]).
 
@@ -36,7 +36,7 @@ use crate::error::{AnalyticError, Result, finite, in_range, inside_unit, non_neg
 use crate::special::{beta, bisect, gauss_legendre, hyp2f1_zy, tanh_sinh};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::{LN_2, PI, SQRT_2};
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Coefficient of s in the Garagash term's opening (besides the closed-form parts).
 const GARAGASH_C: f64 = 5.0 / 6.0 - LN_2;
@@ -516,6 +516,50 @@ fn extrapolation_solvers() -> &'static Vec<UniversalSolver> {
     })
 }
 
+/// Least-squares solution of min ‖A x − b‖₂ (A with at least as many rows as columns) by
+/// faer's blocked Householder QR, run sequentially so the bits do not depend on the thread
+/// count. `None` if R has a zero or non-finite diagonal entry or the solution is not finite.
+fn least_squares(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::qr::no_pivoting::{factor, solve};
+    let (m, n) = a.shape();
+    let par = faer::Par::Seq;
+    // nalgebra's and faer's matrices are both column-major
+    let mut qr = faer::Mat::<f64>::from_fn(m, n, |i, j| a[(i, j)]);
+    let block = factor::recommended_block_size::<f64>(m, n);
+    let mut coeff = faer::Mat::<f64>::zeros(block, m.min(n));
+    let scratch = factor::qr_in_place_scratch::<f64>(m, n, block, par, Default::default()).or(
+        solve::solve_lstsq_in_place_scratch::<f64>(m, n, block, 1, par),
+    );
+    let mut buffer = MemBuffer::new(scratch);
+    let stack = MemStack::new(&mut buffer);
+    factor::qr_in_place(qr.as_mut(), coeff.as_mut(), par, stack, Default::default());
+    if (0..n).any(|j| {
+        let d = qr[(j, j)];
+        d == 0.0 || !d.is_finite()
+    }) {
+        return None;
+    }
+    let mut rhs = faer::Mat::<f64>::from_fn(m, 1, |i, _| b[i]);
+    solve::solve_lstsq_in_place(
+        qr.as_ref(),
+        coeff.as_ref(),
+        qr.as_ref(),
+        rhs.as_mut(),
+        par,
+        stack,
+    );
+    let x = DVector::from_fn(n, |i, _| rhs[(i, 0)]);
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Number of distinct K whose solutions [`UniversalKgd::solve`] keeps (≈ 10 kB each).
+pub const SOLVE_CACHE_LEN: usize = 64;
+
+/// A solution per K (by its bits), oldest first; each slot is solved once.
+type SolveSlot = Arc<OnceLock<Result<UniversalKgd>>>;
+static SOLVE_CACHE: Mutex<Vec<(u64, SolveSlot)>> = Mutex::new(Vec::new());
+
 fn default_solver() -> &'static UniversalSolver {
     static SOLVER: OnceLock<UniversalSolver> = OnceLock::new();
     SOLVER.get_or_init(|| {
@@ -766,11 +810,7 @@ impl UniversalSolver {
                 }
                 rhs.rows_mut(0, m).copy_from(&(-&r));
                 rhs.rows_mut(m, n).fill(0.0);
-                let qr = aug.clone().qr();
-                let mut qtb = rhs.clone();
-                qr.q_tr_mul(&mut qtb);
-                let rmat = qr.r();
-                let Some(delta) = rmat.solve_upper_triangular(&qtb.rows(0, n).into_owned()) else {
+                let Some(delta) = least_squares(&aug, &rhs) else {
                     lambda *= 10.0;
                     continue;
                 };
@@ -895,15 +935,38 @@ impl UniversalKgd {
     /// previous one) and Richardson-extrapolates γ, Ω(0), Π(0) in N
     /// ([`UniversalKgd::extrapolation`]); the profiles are those of the finest solve.
     ///
+    /// Solutions are memoised per process (the last [`SOLVE_CACHE_LEN`] distinct K): scenes
+    /// of the same K, even on different threads at once, solve once (≈ 2.5 s for
+    /// 0 < K < 1 on one core, ≈ 0.1–0.3 s otherwise).
+    ///
     /// # Errors
     /// See [`UniversalSolver::solve`].
     pub fn solve(k: f64) -> Result<Self> {
         non_negative("k", k)?;
-        if k > 0.0 && k < 1.0 {
-            Self::solve_extrapolated_with(k, extrapolation_solvers())
-        } else {
-            default_solver().solve(k)
-        }
+        let slot = {
+            let mut cache = SOLVE_CACHE.lock().unwrap_or_else(|e| e.into_inner());
+            let found = cache.iter().find(|(key, _)| *key == k.to_bits());
+            match found {
+                Some((_, slot)) => Arc::clone(slot),
+                None => {
+                    if cache.len() >= SOLVE_CACHE_LEN {
+                        cache.remove(0);
+                    }
+                    let slot = Arc::new(OnceLock::new());
+                    cache.push((k.to_bits(), Arc::clone(&slot)));
+                    slot
+                }
+            }
+        };
+        // the lock is released: other K solve meanwhile, the same K waits for this one
+        slot.get_or_init(|| {
+            if k > 0.0 && k < 1.0 {
+                Self::solve_extrapolated_with(k, extrapolation_solvers())
+            } else {
+                default_solver().solve(k)
+            }
+        })
+        .clone()
     }
 
     /// Solves at each of `modes` (increasing, at least three; the other options as
@@ -1203,5 +1266,39 @@ impl BasisTerm {
                 ((nf * theta).sin(), 0.25 * nf * (nf * theta).sin() / s)
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The QR least-squares solution satisfies the normal equations AᵀA x = Aᵀb of an
+    /// over-determined, well-conditioned system (an independent characterisation).
+    #[test]
+    fn least_squares_satisfies_the_normal_equations() {
+        let (m, n) = (157, 61);
+        // deterministic pseudo-random entries plus a dominant diagonal block
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let a = DMatrix::from_fn(m, n, |i, j| next() + if i == j { 4.0 } else { 0.0 });
+        let b = DVector::from_fn(m, |_, _| next());
+        let x = least_squares(&a, &b).expect("full rank");
+        let lhs = a.transpose() * (&a * &x);
+        let rhs = a.transpose() * &b;
+        assert!((lhs - &rhs).amax() <= 1e-12 * rhs.amax());
+    }
+
+    /// A zero column (rank-deficient system) gives `None`, not a NaN solution.
+    #[test]
+    fn least_squares_rejects_a_rank_deficient_system() {
+        let mut a = DMatrix::from_fn(12, 5, |i, j| (i * 5 + j) as f64 + 1.0);
+        a.column_mut(3).fill(0.0);
+        assert!(least_squares(&a, &DVector::from_element(12, 1.0)).is_none());
     }
 }
