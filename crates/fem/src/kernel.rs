@@ -1,8 +1,9 @@
 //! Element geometry in blocks of [`LANES`] elements (structure of arrays inside a block) and the
 //! fused tile kernel of the bulk internal force, vectorised across elements.
 //!
-//! The vector paths (AVX-512F with eight elements per register, or AVX2 with four, chosen at
-//! run time by `is_x86_feature_detected!`, never FMA) evaluate one element per lane with
+//! The vector paths (AVX-512F with eight elements per register, AVX2 with four, or, on an
+//! x86-64 CPU without AVX2, SSE2 with two; chosen at run time by `is_x86_feature_detected!`,
+//! never FMA) evaluate one element per lane with
 //! exactly the multiplications and additions of the scalar [`element::strain`],
 //! [`element::stress`] and [`element::force`] in the same order; the nodal sums are then
 //! accumulated element by element in ascending order.
@@ -96,8 +97,11 @@ impl Geometry {
 /// Instruction sets of the tile kernel, in increasing order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub(crate) enum Simd {
-    /// One element at a time.
+    /// One element at a time (on x86-64 only the tests ask for it).
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
     Scalar,
+    /// Two elements in SSE2 lanes (x86-64 baseline).
+    Sse2,
     /// Four elements in AVX2 lanes.
     Avx2,
     /// Eight elements in AVX-512 lanes (AVX2 for groups of four).
@@ -115,7 +119,9 @@ impl Simd {
                 }
                 return Simd::Avx2;
             }
+            Simd::Sse2
         }
+        #[cfg(not(target_arch = "x86_64"))]
         Simd::Scalar
     }
 }
@@ -147,6 +153,9 @@ impl TileKernel<'_> {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the CPU has AVX2 (run-time detection).
             Simd::Avx2 => unsafe { self.run_tile_avx2(runs, n0, ft) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: SSE2 is part of the x86-64 baseline.
+            Simd::Sse2 => unsafe { self.run_tile_sse2(runs, n0, ft) },
             _ => {
                 for r in runs {
                     for e in r[0] as usize..r[1] as usize {
@@ -230,6 +239,70 @@ impl TileKernel<'_> {
                 self.one(e, n0, ft);
             }
         }
+    }
+
+    /// Elements in pairs of SSE2 lanes (the head and tail of each odd run scalar).
+    ///
+    /// # Safety
+    /// The CPU must support SSE2 (every x86-64 CPU does).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "sse2")]
+    unsafe fn run_tile_sse2(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]]) {
+        for r in runs {
+            let (a, b) = (r[0] as usize, r[1] as usize);
+            let head = a.next_multiple_of(2).min(b);
+            for e in a..head {
+                self.one(e, n0, ft);
+            }
+            let mut e = head;
+            while e + 2 <= b {
+                // SAFETY: SSE2 is available; `e` is even.
+                unsafe { self.pair_sse2(e, n0, ft) };
+                e += 2;
+            }
+            for e in e..b {
+                self.one(e, n0, ft);
+            }
+        }
+    }
+
+    /// Elements `e, e + 1` (`e` even) in SSE2 lanes.
+    ///
+    /// # Safety
+    /// The CPU must support SSE2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "sse2")]
+    unsafe fn pair_sse2(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
+        use std::arch::x86_64::*;
+        let (blk, off, c) = self.prepare::<2>(e, n0, ft);
+        let u = self.u;
+        // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
+        let p = |j: usize, k: usize| unsafe {
+            _mm_loadu_pd(u.get_unchecked(c[j][k] as usize).as_ptr())
+        };
+        // [x0, y0], [x1, y1] → [x0, x1], [y0, y1]
+        let gather = |k: usize| {
+            let (a, b) = (p(0, k), p(1, k));
+            (_mm_unpacklo_pd(a, b), _mm_unpackhi_pd(a, b))
+        };
+        // SAFETY: `off` is even and the rows of a `GeoBlock` are 64-byte aligned `[f64; 8]`.
+        let row = |r: &[f64; LANES]| unsafe { _mm_load_pd(r.as_ptr().add(off)) };
+        let s0 = self.s0.map(|s| {
+            let s = &s[e..e + 2];
+            let lane = |i: usize| _mm_setr_pd(s[0][i], s[1][i]);
+            [lane(0), lane(1), lane(2)]
+        });
+        let s0 = s0.unwrap_or([_mm_setzero_pd(); 3]);
+        let d = self.d;
+        let dd = [_mm_set1_pd(d.0), _mm_set1_pd(d.1), _mm_set1_pd(d.2)];
+        let f = element_forces!(gather, row, blk, s0, dd, |x, y| _mm_mul_pd(x, y), |x, y| {
+            _mm_add_pd(x, y)
+        });
+        // back to (fx, fy) pairs of element 0 (lo) and element 1 (hi)
+        let lo = f.map(|(x, y)| _mm_unpacklo_pd(x, y));
+        let hi = f.map(|(x, y)| _mm_unpackhi_pd(x, y));
+        let pair = |j: usize, k: usize| if j == 0 { lo[k] } else { hi[k] };
+        scatter!(c, n0, ft, pair);
     }
 
     /// [`TileKernel::run_tile_simd`] without AVX-512.
@@ -555,7 +628,8 @@ mod tests {
             };
             let scalar = run(Simd::Scalar);
             assert!(scalar.iter().flatten().any(|&x| x != 0.0));
-            // on a CPU without AVX2/AVX-512 these fall back to the scalar path
+            // on a CPU without SSE2/AVX2/AVX-512 these fall back to the narrower paths
+            assert_eq!(bits(&scalar), bits(&run(Simd::Sse2)));
             assert_eq!(bits(&scalar), bits(&run(Simd::Avx2)));
             assert_eq!(bits(&scalar), bits(&run(Simd::Avx512)));
         }
