@@ -36,10 +36,18 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("solve_once_per_k");
     g.sample_size(10);
     g.bench_function("universal_solve_k10", |b| {
-        b.iter(|| UniversalKgd::solve(black_box(10.0)).unwrap())
+        b.iter(|| UniversalKgd::solve_uncached(black_box(10.0)).unwrap())
     });
     g.bench_function("universal_solve_k0", |b| {
-        b.iter(|| UniversalKgd::solve(black_box(0.0)).unwrap())
+        b.iter(|| UniversalKgd::solve_uncached(black_box(0.0)).unwrap())
+    });
+    // the seed's 1 N/m case (the main job's K): four solves at N = 240 … 640, extrapolated
+    g.bench_function("universal_solve_k0347_extrapolated", |b| {
+        b.iter(|| UniversalKgd::solve_uncached(black_box(0.3474)).unwrap())
+    });
+    // what a second scene of the same K pays (the memo's clone)
+    g.bench_function("universal_solve_k0347_memoised", |b| {
+        b.iter(|| UniversalKgd::solve(black_box(0.3474)).unwrap())
     });
     g.finish();
 }

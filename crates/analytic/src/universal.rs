@@ -959,14 +959,20 @@ impl UniversalKgd {
             }
         };
         // the lock is released: other K solve meanwhile, the same K waits for this one
-        slot.get_or_init(|| {
-            if k > 0.0 && k < 1.0 {
-                Self::solve_extrapolated_with(k, extrapolation_solvers())
-            } else {
-                default_solver().solve(k)
-            }
-        })
-        .clone()
+        slot.get_or_init(|| Self::solve_uncached(k)).clone()
+    }
+
+    /// [`UniversalKgd::solve`] without its memo: solves every time (the bases stay cached).
+    ///
+    /// # Errors
+    /// See [`UniversalSolver::solve`].
+    pub fn solve_uncached(k: f64) -> Result<Self> {
+        non_negative("k", k)?;
+        if k > 0.0 && k < 1.0 {
+            Self::solve_extrapolated_with(k, extrapolation_solvers())
+        } else {
+            default_solver().solve(k)
+        }
     }
 
     /// Solves at each of `modes` (increasing, at least three; the other options as

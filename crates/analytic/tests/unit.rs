@@ -246,3 +246,24 @@ fn tip_eigen_exponent_matches_garagash_detournay() {
     // kgd.md §3 quotes h = 0.13867 for the small-toughness correction (1 − ξ²)^h.
     assert!((tip_eigen_exponent() - 0.13867).abs() < 1e-5);
 }
+
+/// The memoised solve (two threads asking for the same K at once, then a third call) returns
+/// the very solution a fresh solve computes: γ, Ω(0), Π(0) and the profile bit for bit.
+#[test]
+fn memoised_solve_equals_a_fresh_solve_on_any_thread() {
+    let k = 2.75;
+    let fresh = UniversalKgd::solve_uncached(k).unwrap();
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| UniversalKgd::solve(k).unwrap());
+        let b = s.spawn(|| UniversalKgd::solve(k).unwrap());
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    let c = UniversalKgd::solve(k).unwrap();
+    let bits = |s: &UniversalKgd| {
+        let p = s.point(0.5).unwrap();
+        [s.gamma(), s.omega0(), s.pi0(), p.omega, p.pi].map(f64::to_bits)
+    };
+    for s in [&a, &b, &c] {
+        assert_eq!(bits(s), bits(&fresh));
+    }
+}
