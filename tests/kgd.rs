@@ -902,7 +902,10 @@ fn former_main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balanc
 /// in 364 s, in session 14 in 305 s): ℓ −1.22 … +0.01 %, w(0)
 /// +0.44 … +1.31 %, p(0) −0.92 … +5.90 % of the universal solution; ℓ −0.87 … +0.34 %, w(0)
 /// −0.58 … +0.22 % of the lubrication run (12 of 12 within); books −0.28 … +0.27 %; the band
-/// grew 5 times (docs/validation/lattice.md §9).
+/// grew 5 times (docs/validation/lattice.md §9). Session 16 (the reference by faer's QR moves
+/// the automatic Δx at round-off; the main job, 302 s): ℓ −1.21 … +0.00 %, w(0) +0.43 … +1.27 %,
+/// p(0) −0.85 … +6.17 %; ℓ −0.86 … +0.35 %, w(0) −0.59 … +0.19 % of the lubrication run; books
+/// −0.26 … +0.28 %.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
