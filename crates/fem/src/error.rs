@@ -116,8 +116,9 @@ pub enum FemError {
         /// Why.
         reason: String,
     },
-    /// [`crate::Model::step_with`] or [`crate::Model::begin_step`] was called while a step
-    /// begun by [`crate::Model::begin_step`] awaits [`crate::Model::finish_step`].
+    /// [`crate::Model::step_with`], [`crate::Model::begin_step`] or a method that changes the
+    /// model (loads, conditions, state, topology, masses) was called while a step begun by
+    /// [`crate::Model::begin_step`] awaits [`crate::Model::finish_step`].
     #[error("a step begun by begin_step awaits finish_step")]
     StepInProgress,
     /// [`crate::Model::finish_step`] was called with no step begun.

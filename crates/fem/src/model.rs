@@ -688,6 +688,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Sets the Dirichlet condition of one dof (copied to nodes duplicated from it later).
     pub fn set_constraint(&mut self, node: NodeId, d: Dof, c: Constraint) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         self.check_node(node as usize)?;
         if let Constraint::Velocity(v) = c {
             finite("velocity", v)?;
@@ -718,12 +719,14 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Prescribed velocities reach their value linearly over `ramp_time` (s; 0 = at once).
     pub fn set_velocity_ramp(&mut self, ramp_time: f64) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         self.velocity_ramp = non_negative("ramp_time", ramp_time)?;
         Ok(())
     }
 
     /// Sets the nodal force (N) on `node` (a user load, kept until changed).
     pub fn set_nodal_force(&mut self, node: NodeId, f: [f64; 2]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         self.check_node(node as usize)?;
         finite("force_x", f[0])?;
         finite("force_y", f[1])?;
@@ -736,6 +739,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// Replaces every nodal force by `list` (node, force in N; a node listed twice gets the
     /// sum), refreshing the external force once. All entries are checked before any is set.
     pub fn set_nodal_forces(&mut self, list: &[(NodeId, [f64; 2])]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         for &(node, f) in list {
             self.check_node(node as usize)?;
             finite("force_x", f[0])?;
@@ -765,6 +769,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Sets many facet pressures at once (see [`Model::set_facet_pressure`]); atomic on error.
     pub fn set_facet_pressures(&mut self, list: &[(FacetId, f64)]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         for &(f, p) in list {
             self.check_facet(f)?;
             finite("pressure", p)?;
@@ -793,6 +798,7 @@ impl<L: CohesiveLaw> Model<L> {
         side: Side,
         t: [f64; 2],
     ) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         self.check_facet(f)?;
         finite("traction_x", t[0])?;
         finite("traction_y", t[1])?;
@@ -817,6 +823,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Body acceleration g (m/s²), e.g. gravity: nodal force m_i g.
     pub fn set_body_acceleration(&mut self, g: [f64; 2]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         finite("g_x", g[0])?;
         finite("g_y", g[1])?;
         self.body = g;
@@ -827,6 +834,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// A uniform initial (in-situ) stress σ₀ = (σxx, σyy, σxy) (Pa, tension positive) in every
     /// element: σ = σ₀ + D ε. Resets the energy origin.
     pub fn set_initial_stress(&mut self, s0: [f64; 3]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         for (k, &s) in s0.iter().enumerate() {
             finite(["sigma0_xx", "sigma0_yy", "sigma0_xy"][k], s)?;
         }
@@ -859,6 +867,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Mass-proportional damping C = c M (c in 1/s; critical for a mode ω at c = 2ω).
     pub fn set_mass_damping(&mut self, c: f64) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         self.mass_damping = non_negative("mass_damping", c)?;
         Ok(())
     }
@@ -891,6 +900,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// Errors: `f_before` not of length 2 × nodes ([`FemError::Length`]); `dt` negative or not
     /// finite.
     pub fn rekick_load_change(&mut self, f_before: &[f64], dt: f64) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         non_negative("dt", dt)?;
         let n = 2 * self.num_nodes();
         length("f_before", f_before.len(), n)?;
@@ -922,6 +932,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Makes boundary facets absorbing (Lysmer–Kuhlemeyer dashpots: traction −ρ c_p v_n n − ρ c_s v_t t).
     pub fn set_absorbing_boundary(&mut self, facets: &[FacetId]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         for &f in facets {
             self.check_facet(f)?;
             if self.mesh.facet_kind(f) != FacetKind::Boundary {
@@ -981,6 +992,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Sets the displacement and velocity (initial conditions); resets the energy origin.
     pub fn set_state(&mut self, u: &[f64], v: &[f64]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         let n = 2 * self.num_nodes();
         length("u", u.len(), n)?;
         length("v", v.len(), n)?;
@@ -1000,6 +1012,7 @@ impl<L: CohesiveLaw> Model<L> {
         facets: &[FacetId],
         may: bool,
     ) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         for &f in facets {
             self.check_facet(f)?;
         }
@@ -1035,6 +1048,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// Inserts cohesive elements at `facets` now, starting from the law's initial (zero) history
     /// (intrinsic use). Nodal state is copied to new nodes and masses re-lumped.
     pub fn insert_cohesives(&mut self, facets: &[FacetId]) -> Result<usize, FemError> {
+        self.no_step_in_progress()?;
         let st = self.law.initial_state();
         let list: Vec<(FacetId, L::State, [f64; 2], L)> = facets
             .iter()
@@ -1048,6 +1062,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// Cuts `facets` (traction-free pre-notch) with nodal state copied to new nodes.
     pub fn cut_facets(&mut self, facets: &[FacetId]) -> Result<(), FemError> {
+        self.no_step_in_progress()?;
         let mut sorted = facets.to_vec();
         sorted.sort_unstable();
         sorted.dedup();
@@ -1645,7 +1660,10 @@ impl<L: CohesiveLaw> Model<L> {
     /// the end of the step, the velocities still those of its start; the forces and energies are
     /// computed by the finish. `begin_step` then `finish_step` give the same bits as
     /// `step_with`, so a caller can work with the new displacement (e.g. move a fluid's walls)
-    /// while another thread finishes the step. Between the two calls only read the model.
+    /// while another thread finishes the step. Between the two calls only read the model: the
+    /// methods that change loads, conditions, state, topology or masses return
+    /// [`FemError::StepInProgress`] (the `clear_*` methods, which return nothing, are not
+    /// guarded: call them between steps).
     ///
     /// Errors: those of [`Model::step_with`]; [`FemError::StepInProgress`] if a begun step was
     /// not finished.
@@ -1667,6 +1685,15 @@ impl<L: CohesiveLaw> Model<L> {
     /// Whether a step begun by [`Model::begin_step`] awaits [`Model::finish_step`].
     pub fn step_in_progress(&self) -> bool {
         self.pending.is_some()
+    }
+
+    /// [`FemError::StepInProgress`] while a begun step awaits [`Model::finish_step`]: the
+    /// guard of every method that changes loads, conditions, state, topology or masses.
+    fn no_step_in_progress(&self) -> Result<(), FemError> {
+        if self.pending.is_some() {
+            return Err(FemError::StepInProgress);
+        }
+        Ok(())
     }
 
     /// Rebuilds the constrained-dof index (`cons_free`, `cons_list`) if `cons` changed.
@@ -1994,6 +2021,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// (ρ_e ← ρ_e (target/Δt_e)², Δt_e = 2/√λ_max(M_e⁻¹K_e)); report the added mass. Use the
     /// kinetic/strain ratio of [`Model::energies`] to confirm the run stays quasi-static.
     pub fn apply_mass_scaling(&mut self, target_dt: f64) -> Result<MassScaling, FemError> {
+        self.no_step_in_progress()?;
         positive("target_dt", target_dt)?;
         let rho = self.material.density();
         let (mut base, mut scaled, mut count) = (0.0, 0.0, 0);

@@ -355,6 +355,63 @@ fn begun_and_finished_steps_equal_whole_steps_through_insertions() {
     assert_eq!(split.mesh().num_cohesives(), whole.mesh().num_cohesives());
 }
 
+/// While a begun step awaits its finish, every method that would change loads, conditions,
+/// state, topology or masses is refused with `StepInProgress`, and the refusals change
+/// nothing: the finished step equals a whole step bit for bit; after the finish they act.
+#[test]
+fn mutators_during_a_begun_step_are_refused_and_change_nothing() {
+    let make = || {
+        let mesh = grid(1.0, 1.0, 4, 4, 0.0, 1.0, 1);
+        let mut m =
+            Model::new(mesh, steel(), BilinearLaw::new(1e6, 1e6, 1.0, 0.1).unwrap()).unwrap();
+        m.set_nodal_force(common::grid_node(4, 2, 4), [1e6, 1e6])
+            .unwrap();
+        m.set_constraint(common::grid_node(4, 0, 0), Dof::Y, Constraint::Fixed)
+            .unwrap();
+        m
+    };
+    let (mut whole, mut split) = (make(), make());
+    let dt = 0.5 * whole.stable_time_step().limit;
+    whole.step_with(dt).unwrap();
+    split.begin_step(dt).unwrap();
+    let n = 2 * split.num_nodes();
+    let node = common::grid_node(4, 1, 1);
+    let facet = split.mesh().boundary_facets()[0];
+    let refused = |r: Result<(), FemError>| matches!(r, Err(FemError::StepInProgress));
+    assert!(refused(split.set_constraint(
+        node,
+        Dof::X,
+        Constraint::Fixed
+    )));
+    assert!(refused(split.set_velocity_ramp(1.0)));
+    assert!(refused(split.set_nodal_force(node, [1.0, 2.0])));
+    assert!(refused(split.set_nodal_forces(&[(node, [1.0, 2.0])])));
+    assert!(refused(split.set_facet_pressure(facet, 1e5)));
+    assert!(refused(split.set_facet_pressures(&[(facet, 1e5)])));
+    assert!(refused(split.set_facet_traction(
+        facet,
+        Side::Minus,
+        [1e5, 0.0]
+    )));
+    assert!(refused(split.set_body_acceleration([0.0, -9.81])));
+    assert!(refused(split.set_initial_stress([-1e6, -1e6, 0.0])));
+    assert!(refused(split.set_mass_damping(10.0)));
+    assert!(refused(split.rekick_load_change(&vec![0.0; n], dt)));
+    assert!(refused(split.set_absorbing_boundary(&[facet])));
+    assert!(refused(split.set_state(&vec![0.0; n], &vec![0.0; n])));
+    assert!(refused(split.set_facets_may_fracture(&[facet], false)));
+    assert!(refused(split.cut_facets(&[facet]).map(|_| ())));
+    assert!(refused(split.insert_cohesives(&[facet]).map(|_| ())));
+    assert!(refused(split.apply_mass_scaling(dt).map(|_| ())));
+    split.finish_step().unwrap();
+    assert_eq!(split.displacement(), whole.displacement());
+    assert_eq!(split.velocity(), whole.velocity());
+    assert_eq!(split.energies(), whole.energies());
+    // between steps they act again
+    split.set_mass_damping(10.0).unwrap();
+    split.set_nodal_force(node, [1.0, 2.0]).unwrap();
+}
+
 #[test]
 fn conditions_set_between_steps_act_from_the_next_step() {
     // A free plate under a nodal load steps three times; then one corner is fixed and another
