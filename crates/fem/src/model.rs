@@ -1728,20 +1728,32 @@ impl<L: CohesiveLaw> Model<L> {
         let t_half = self.time + h;
         let ramp_half = self.ramp(t_half);
         self.refresh_constraint_index();
-        // 1. half-step velocity v_{n+1/2} = v_n + dt/2 (F_n/m − c v_n − C_abs v_n / m), and
-        //    the damping force C v_n of the damping work's first half (½ Δu · C v_n), in one
-        //    pass; the dashpots and the constrained dofs (short lists) after it
+        // 1–2. half-step velocity v_{n+1/2} = v_n + dt/2 (F_n/m − c v_n − C_abs v_n / m), the
+        //    damping force C v_n of the damping work's first half (½ Δu · C v_n) and the
+        //    displacement u_{n+1} = u_n + dt v_{n+1/2}, in one pass over the nodes (u_n kept for
+        //    the books); the dashpots and the constrained dofs (short lists) after it, their
+        //    displacements taken again from u_n with their final v_{n+1/2} (the same bits as a
+        //    displacement pass after the overrides)
         let [mut vh, mut u_prev, mut damp_force_prev, g_new] = std::mem::take(&mut self.step_bufs);
-        // (every entry of both is written below: no clearing)
+        // (every entry of the three is written below: no clearing)
         vh.resize(2 * nn, 0.0);
         damp_force_prev.resize(2 * nn, 0.0);
+        u_prev.resize(2 * nn, 0.0);
+        debug_assert_eq!(self.u.len(), 2 * nn);
         // (loops over slices, node by node: no bounds checks or reloads, same expressions)
         let net = net_nodal_forces(&self.f_ext, &self.f_int, &self.f_coh);
-        for ((((vh, d), v), fi), &m) in vh
+        let disp = self
+            .u
+            .as_chunks_mut::<2>()
+            .0
+            .iter_mut()
+            .zip(u_prev.as_chunks_mut::<2>().0);
+        for (((((vh, d), (u, up)), v), fi), &m) in vh
             .as_chunks_mut::<2>()
             .0
             .iter_mut()
             .zip(damp_force_prev.as_chunks_mut::<2>().0)
+            .zip(disp)
             .zip(self.v.as_chunks::<2>().0)
             .zip(net)
             .zip(&self.mass[..nn])
@@ -1749,6 +1761,8 @@ impl<L: CohesiveLaw> Model<L> {
             for k in 0..2 {
                 vh[k] = v[k] + h * (fi[k] / m - c * v[k]);
                 d[k] = c * m * v[k];
+                up[k] = u[k];
+                u[k] += dt * vh[k];
             }
         }
         for &(n, cm) in &self.absorb {
@@ -1759,20 +1773,18 @@ impl<L: CohesiveLaw> Model<L> {
             vh[2 * n + 1] -= h * (cm[2] * vx + cm[1] * vy) / m;
             damp_force_prev[2 * n] += cm[0] * vx + cm[2] * vy;
             damp_force_prev[2 * n + 1] += cm[2] * vx + cm[1] * vy;
+            for i in [2 * n, 2 * n + 1] {
+                self.u[i] = u_prev[i] + dt * vh[i];
+            }
         }
         for &i in &self.cons_list {
             let i = i as usize;
             match self.cons[i] {
-                Constraint::Free => {}
+                Constraint::Free => continue,
                 Constraint::Fixed => vh[i] = 0.0,
                 Constraint::Velocity(v) => vh[i] = v * ramp_half,
             }
-        }
-        // 2. u_{n+1}
-        u_prev.clear();
-        u_prev.extend_from_slice(&self.u);
-        for (u, &vh) in self.u[..2 * nn].iter_mut().zip(&vh[..2 * nn]) {
-            *u += dt * vh;
+            self.u[i] = u_prev[i] + dt * vh[i];
         }
         self.time += dt;
         self.last_dt = dt;
