@@ -23,7 +23,8 @@
 //! [`universal`]). K → 0 gives the M-vertex (γ = 0.61541, Ω(0) = 1.12583, Π(0) = 0.54482),
 //! K → ∞ the K-vertex (ℓ = 0.93239 L_k, w(0) = 0.68278 W_k, p = 0.18307 P_k).
 //!
-//! Solve once per K (≈ 0.1–6 s), then evaluate at any time for free:
+//! Solve once per K (≈ 0.1–3 s; memoised per process, so a second solve of the same K costs a
+//! clone), then evaluate at any time for free:
 //!
 //! ```
 //! use hydrofrac_analytic::{KgdParams, KgdSolution};
@@ -67,6 +68,7 @@ pub use sneddon::{
     sneddon_volume,
 };
 pub use universal::{
-    BasisTerm, DEFAULT_EXTRAPOLATION_MODES, EnergyBalance, ModeExtrapolation, SolveReport,
-    UniversalKgd, UniversalOptions, UniversalPoint, UniversalSolver, tip_eigen_exponent,
+    BasisTerm, DEFAULT_EXTRAPOLATION_MODES, EnergyBalance, ModeExtrapolation, SOLVE_CACHE_LEN,
+    SolveReport, UniversalKgd, UniversalOptions, UniversalPoint, UniversalSolver,
+    tip_eigen_exponent,
 };
