@@ -104,12 +104,18 @@ fn in_cache() {
     let (reps, rounds) = (4, 300);
     let (mut fused, mut two) = (f64::INFINITY, f64::INFINITY);
     pool.install(|| {
+        // the kernels alternate round by round (the same load on both), each timed after one
+        // untimed call: the other kernel's buffers (the two-pass one's 0.96 MB of element
+        // forces) leave the caches cold and dirty, which made the first of the timed calls
+        // several times slower and the in-cache figure ≈ 1.75 × too high (before session 16)
         for _ in 0..rounds {
+            model.update_internal_force();
             let s = Instant::now();
             for _ in 0..reps {
                 model.update_internal_force();
             }
             fused = fused.min(s.elapsed().as_secs_f64() / reps as f64);
+            model.update_internal_force_two_pass();
             let s = Instant::now();
             for _ in 0..reps {
                 model.update_internal_force_two_pass();
