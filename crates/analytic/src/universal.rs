@@ -28,9 +28,9 @@
 //! residual is collocated at M = 2N + 8 points θᵢ = (i − ½)π/(2M) (clustered towards the
 //! tip in ξ), the tip condition is added as a heavily weighted equation, and the
 //! over-determined nonlinear system is solved by Levenberg–Marquardt (faer's blocked QR of
-//! the augmented, column-scaled Jacobian). The energy balance and the residual between collocation
-//! points are *not* imposed; they are diagnostics ([`UniversalKgd::energy_balance`],
-//! [`UniversalKgd::lubrication_residual`]).
+//! the augmented, column-scaled Jacobian). The energy balance and the residual between
+//! collocation points are *not* imposed; they are diagnostics
+//! ([`UniversalKgd::energy_balance`], [`UniversalKgd::lubrication_residual`]).
 
 use crate::error::{AnalyticError, Result, finite, in_range, inside_unit, non_negative};
 use crate::special::{beta, bisect, gauss_legendre, hyp2f1_zy, tanh_sinh};
