@@ -107,10 +107,9 @@ fn bench(c: &mut Criterion) {
     });
     print_shares(&parts, whole);
     // the main job's way: the fluid's substeps on a second, spinning thread beside the rest of
-    // the FEM step, the lattice's parts split at 2048 cells as `run_with_spinning_helper` sets
-    // them (same bits)
+    // the FEM step, the lattice's parts split as `run_with_spinning_helper` sets them (same bits)
     if let Some(l) = cy.fluid.lattice_mut() {
-        l.set_min_cells_per_task(2048);
+        l.set_min_cells_per_task(hydrofrac::kgd::HELPER_MIN_CELLS_PER_TASK);
     }
     let overlapped = hydrofrac::kgd::with_spinning_helper(|| {
         mean_time(reps, || {

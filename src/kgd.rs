@@ -1951,8 +1951,10 @@ pub fn summary_table(s: &Summary) -> String {
     out
 }
 
-/// Fewest lattice cells per parallel task in [`KgdScene::run_with_spinning_helper`].
-const HELPER_MIN_CELLS_PER_TASK: usize = 2048;
+/// Fewest lattice cells per parallel task in [`KgdScene::run_with_spinning_helper`] (a lattice
+/// of at least this many cells also splits its geometry updates and face forces; the default,
+/// `hydrofrac_lbm::DEFAULT_MIN_CELLS_PER_TASK`, suits a pool whose threads sleep).
+pub const HELPER_MIN_CELLS_PER_TASK: usize = 2048;
 
 /// Runs `op` on a rayon pool of its own with two threads, the second kept spinning for work
 /// while `op` runs (it takes the jobs `op`'s thread offers, such as the fluid's substeps of

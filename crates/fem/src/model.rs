@@ -1614,9 +1614,7 @@ impl<L: CohesiveLaw> Model<L> {
 
     /// One step at the automatic stable step.
     pub fn step(&mut self) -> Result<f64, FemError> {
-        if self.pending.is_some() {
-            return Err(FemError::StepInProgress);
-        }
+        self.no_step_in_progress()?;
         let dt = self.stable_time_step().automatic;
         self.advance(dt)?;
         Ok(dt)
@@ -1639,9 +1637,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// The checks of [`Model::step_with`] (no step in progress, `dt` positive and, unless the
     /// check is off, within the stable limit).
     fn check_step(&mut self, dt: f64) -> Result<(), FemError> {
-        if self.pending.is_some() {
-            return Err(FemError::StepInProgress);
-        }
+        self.no_step_in_progress()?;
         positive("dt", dt)?;
         if self.check_dt {
             let lim = self.stable_time_step().limit;
@@ -1688,9 +1684,10 @@ impl<L: CohesiveLaw> Model<L> {
     }
 
     /// [`FemError::StepInProgress`] while a begun step awaits [`Model::finish_step`]: the
-    /// guard of every method that changes loads, conditions, state, topology or masses.
+    /// guard of the steps and of every method that changes loads, conditions, state, topology
+    /// or masses.
     fn no_step_in_progress(&self) -> Result<(), FemError> {
-        if self.pending.is_some() {
+        if self.step_in_progress() {
             return Err(FemError::StepInProgress);
         }
         Ok(())
