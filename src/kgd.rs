@@ -53,14 +53,14 @@
 use crate::SceneError;
 use crate::compare::{log_log_slope, relative_errors};
 use crate::output::{CsvTable, LinePlot, Series, SeriesStyle, VtkField, write_text, write_vtk};
-use crate::scene::{FluidKind, LatticeCollision, SceneSpec};
+use crate::scene::{FluidKind, LatticeCollision, LatticeSubsteps, SceneSpec};
 use crate::scene_fluid::SceneFluid;
 use hydrofrac_analytic::{KgdParams, KgdSolution, shut_in_arrest};
 use hydrofrac_coupling::fem::{FemAdapterError, FemSolid};
 use hydrofrac_coupling::lattice::{LatticeConfig, LatticeFluid, Region};
 use hydrofrac_coupling::lubrication::{LubricationAdapterError, LubricationFluid};
 use hydrofrac_coupling::{
-    CouplingCycle, CouplingError, CycleConfig, InjectionSchedule, LoadInterpolation,
+    CouplingCycle, CouplingError, CycleConfig, FluidSubsteps, InjectionSchedule, LoadInterpolation,
     PressureReference, SolidModel, Subcycling,
 };
 use hydrofrac_fem::{
@@ -588,6 +588,12 @@ impl KgdScene {
             schedule,
             pressure_reference: PressureReference::Absolute,
             load_interpolation: LoadInterpolation::Hold,
+            fluid_substeps: match (&fluid, spec.lattice.substeps) {
+                (SceneFluid::Lubrication(_), _) | (_, LatticeSubsteps::Interpolated) => {
+                    FluidSubsteps::Interpolated
+                }
+                (_, LatticeSubsteps::LastLoads) => FluidSubsteps::LastLoads,
+            },
         };
         let cycle = CouplingCycle::new(solid, fluid, cfg)?.with_lockstep(lockstep);
         Ok(Self {
@@ -1784,9 +1790,7 @@ fn lattice_config(spec: &SceneSpec, reference: &KgdSolution) -> Result<LatticeCo
     let mut cfg = LatticeConfig::new(region, dx, spec.fluid.viscosity, spec.fluid.density, l.tau);
     cfg.collision = match l.collision {
         LatticeCollision::Bgk => hydrofrac_lbm::Collision::Bgk,
-        LatticeCollision::Trt => hydrofrac_lbm::Collision::Trt {
-            magic: hydrofrac_lbm::GAP_TRT_MAGIC,
-        },
+        LatticeCollision::Trt => hydrofrac_lbm::Collision::Trt { magic: l.trt_magic },
     };
     let sigma0 = spec.solid.confining_stress;
     cfg.reference_pressure = sigma0;

@@ -193,8 +193,20 @@ impl Default for NumericsSpec {
 pub enum LatticeCollision {
     /// Single relaxation time (τ > ½; below about 0.51 it is unstable in practice).
     Bgk,
-    /// Two relaxation times with the magic parameter Λ = 3/16 (walls mid-link at every τ).
+    /// Two relaxation times, τ⁺ = `lattice.tau` and τ⁻ from the magic parameter
+    /// Λ = (τ⁺ − ½)(τ⁻ − ½) = `lattice.trt_magic`.
     Trt,
+}
+
+/// How the lattice's loads reach a FEM step of several lattice steps (`lattice.substeps`; see
+/// `hydrofrac_coupling::FluidSubsteps`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LatticeSubsteps {
+    /// Loads evaluated at every lattice step and averaged.
+    Interpolated,
+    /// The loads of the FEM step's last lattice step.
+    LastLoads,
 }
 
 /// Settings of the lattice-Boltzmann fluid (`fluid.model = "lattice"`; optional section
@@ -211,6 +223,11 @@ pub struct LatticeSpec {
     pub tau: f64,
     /// Collision operator. Default BGK.
     pub collision: LatticeCollision,
+    /// The TRT magic parameter Λ = (τ⁺ − ½)(τ⁻ − ½) (> 0, with `collision = "trt"`). Default
+    /// 3/16 (bounce-back walls mid-link at every τ). A steady TRT flow depends on Λ alone at
+    /// fixed dimensionless numbers, so Λ = (τ − ½)² reproduces the walls of BGK at τ with a
+    /// larger τ⁺, i.e. a longer lattice step (docs/validation/lattice.md §12).
+    pub trt_magic: f64,
     /// Sub-grid closure of gaps narrower than a few cells (`hydrofrac_lbm::GapClosure`).
     /// Default `false`.
     pub gap_closure: bool,
@@ -230,6 +247,11 @@ pub struct LatticeSpec {
     /// steps of n lattice steps and the lattice subcycles n times under the FEM's faces
     /// (interpolated), the FEM seeing the lattice's loads averaged over its step.
     pub lattice_steps_per_fem_step: u32,
+    /// With `lattice_steps_per_fem_step` > 1, how the lattice's loads reach the FEM
+    /// (`hydrofrac_coupling::FluidSubsteps`): `"interpolated"` (default: evaluated at every
+    /// lattice step, the FEM taking their average) or `"last_loads"` (those of the FEM step's
+    /// last lattice step only; the faces are interpolated to every lattice step either way).
+    pub substeps: LatticeSubsteps,
     /// Geometry tolerance (lattice cells, in [0, ½]). Default 0: the lattice's solid fractions,
     /// cell kinds and row plans are recomputed from the faces at every lattice step. > 0: only
     /// once a face vertex has moved more than this since the last such update (or the crack
@@ -279,10 +301,12 @@ impl Default for LatticeSpec {
             cell_size: 0.0,
             tau: 0.666,
             collision: LatticeCollision::Bgk,
+            trt_magic: hydrofrac_lbm::GAP_TRT_MAGIC,
             gap_closure: false,
             gap_closure_trt: false,
             max_steps: 1e6,
             lattice_steps_per_fem_step: 1,
+            substeps: LatticeSubsteps::Interpolated,
             geometry_tolerance: 0.0,
             tip_zone: 0.0,
             min_fluid_fraction: hydrofrac_lbm::DEFAULT_MIN_FLUID_FRACTION,
@@ -526,6 +550,13 @@ impl SceneSpec {
                 value: l.tau,
                 bound: "BGK needs tau >= 0.51 (closer to 0.5 it is unstable in practice); \
                         set lattice.collision = \"trt\" for smaller tau",
+            });
+        }
+        if !(l.trt_magic.is_finite() && l.trt_magic > 0.0) {
+            return Err(SceneError::Parameter {
+                key: "lattice.trt_magic",
+                value: l.trt_magic,
+                bound: "must be finite and > 0",
             });
         }
         positive("lattice.max_steps", l.max_steps)?;

@@ -74,6 +74,13 @@ impl FluidModel for SceneFluid {
         }
     }
 
+    fn advance_without_loads(&mut self, dt: f64, rate: f64) -> Result<(), Self::Error> {
+        match self {
+            SceneFluid::Lubrication(f) => Ok(f.advance_without_loads(dt, rate)?),
+            SceneFluid::Lattice(f) => Ok(f.advance_without_loads(dt, rate)?),
+        }
+    }
+
     fn loads(&self, b: &SolidBoundary) -> Result<FaceLoads, Self::Error> {
         match self {
             SceneFluid::Lubrication(f) => Ok(f.loads(b)?),

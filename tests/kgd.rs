@@ -585,15 +585,16 @@ fn lattice_scene_is_identical_with_one_and_two_threads() {
 /// The main job's way of running (`KgdScene::run_with_spinning_helper`: in every cycle without
 /// an insertion the fluid's substeps run on a second thread beside the rest of the solid's
 /// step) gives the state of the plain sequential cycle on one thread bit for bit, through the
-/// breakdown and the first insertions (300 cycles of the main job's scene).
+/// breakdown and the first insertions (300 cycles of the main job's scene: TRT, the loads of
+/// each FEM step's last lattice step).
 #[test]
 fn overlapped_cycles_on_two_threads_equal_sequential_cycles_on_one() {
     let mut spec =
         SceneSpec::from_toml_str(include_str!("../scenes/scene_a_seed_lag_lattice_fast.toml"))
             .unwrap();
-    // ≈ 300 cycles; the main job's automatic cell size given explicitly (it follows the end
-    // time)
-    spec.run.end_time = 7.85e-3;
+    // ≈ 300 cycles of 3.92e-5 s; the main job's automatic cell size given explicitly (it
+    // follows the end time)
+    spec.run.end_time = 1.18e-2;
     spec.lattice.cell_size = 5.578e-4;
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)

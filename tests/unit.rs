@@ -144,13 +144,26 @@ fn bad_scene_values_name_their_key() {
             ..
         })
     ));
+    // lattice.substeps takes "interpolated" or "last_loads"
+    let lattice_text = include_str!("../scenes/scene_a_seed_lag_lattice_fast.toml");
+    let spec = SceneSpec::from_toml_str(lattice_text).unwrap();
+    assert_eq!(
+        spec.lattice.substeps,
+        hydrofrac::scene::LatticeSubsteps::LastLoads
+    );
+    let bad = lattice_text.replace("substeps = \"last_loads\"", "substeps = \"average\"");
+    assert!(matches!(
+        SceneSpec::from_toml_str(&bad),
+        Err(SceneError::Toml { .. })
+    ));
     let typo = text.replace("grading =", "gradding =");
     match SceneSpec::from_toml_str(&typo) {
         Err(SceneError::Toml { message }) => assert!(message.contains("gradding"), "{message}"),
         other => panic!("expected a TOML error, got {other:?}"),
     }
     // the lattice's geometry tolerance lies in [0, 0.5] cells, its tip zone and band margin
-    // are finite lengths >= 0 cells, its smallest fluid fraction lies in [0, 0.5): a valid
+    // are finite lengths >= 0 cells, its smallest fluid fraction lies in [0, 0.5), its TRT
+    // magic parameter is finite and > 0: a valid
     // value is read back, a bad one is a typed error naming the key (the scene's own line of
     // that key, if any, is dropped first)
     let lattice = include_str!("../scenes/scene_a_lattice.toml");
@@ -167,6 +180,9 @@ fn bad_scene_values_name_their_key() {
         ("band_margin", "16.0", true),
         ("band_margin", "-1.0", false),
         ("band_margin", "nan", false),
+        ("trt_magic", "0.01", true),
+        ("trt_magic", "0.0", false),
+        ("trt_magic", "inf", false),
     ] {
         let own = format!("{name} = ");
         let t: String = lattice
@@ -183,6 +199,7 @@ fn bad_scene_values_name_their_key() {
             "tip_zone" => s.lattice.tip_zone,
             "min_fluid_fraction" => s.lattice.min_fluid_fraction,
             "band_margin" => s.lattice.band_margin,
+            "trt_magic" => s.lattice.trt_magic,
             _ => s.lattice.geometry_tolerance,
         };
         match (ok, &r) {

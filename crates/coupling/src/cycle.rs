@@ -25,6 +25,21 @@ pub enum LoadInterpolation {
     Linear,
 }
 
+/// How a subcycling fluid (the solid's step split into n fluid substeps) follows the solid's
+/// step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FluidSubsteps {
+    /// At every substep the faces interpolated to its end (chord velocities) and the loads
+    /// evaluated; the solid takes their average (default).
+    #[default]
+    Interpolated,
+    /// At every substep the faces interpolated to its end, but the loads of the last substep
+    /// only ([`FluidModel::advance_without_loads`] before it): the load evaluations per solid
+    /// step fall from n to 1, and the solid takes a sample of the loads instead of their
+    /// average.
+    LastLoads,
+}
+
 /// The fluid's substeps: the loads averaged over them and each one's injected volume.
 type Substeps = Result<(Option<FaceLoads>, Vec<f64>), CouplingError>;
 
@@ -50,6 +65,8 @@ pub struct CycleConfig {
     pub pressure_reference: PressureReference,
     /// Loads seen by a subcycling solid.
     pub load_interpolation: LoadInterpolation,
+    /// How a subcycling fluid follows the solid's step.
+    pub fluid_substeps: FluidSubsteps,
 }
 
 /// What one cycle did.
@@ -184,8 +201,9 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
 
     /// The fluid's `n` substeps over [t0, t0 + dt] when the fluid subcycles: the faces
     /// interpolated from `start` to `end` (`end` itself if their shapes differ), the well rate
-    /// of each substep; returns the loads on `end` averaged over the substeps and each
-    /// substep's injected volume (added to the total in order by the caller).
+    /// of each substep; returns the loads on `end` averaged over the substeps (with
+    /// [`FluidSubsteps::LastLoads`]: the last substep's loads) and
+    /// each substep's injected volume (added to the total in order by the caller).
     #[allow(clippy::too_many_arguments)]
     fn fluid_substeps(
         fluid: &mut F,
@@ -200,14 +218,15 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
         let h = dt / n as f64;
         let mut avg: Option<FaceLoads> = None;
         let mut injected = Vec::with_capacity(n as usize);
+        let last_loads = cfg.fluid_substeps == FluidSubsteps::LastLoads;
         for k in 0..n {
+            let ta = t0 + k as f64 * h;
+            let q = cfg.schedule.mean_rate(ta, ta + h);
             let b = if interp {
                 start.interpolate(end, (k + 1) as f64 / n as f64)
             } else {
                 end.clone()
             };
-            let ta = t0 + k as f64 * h;
-            let q = cfg.schedule.mean_rate(ta, ta + h);
             fluid
                 .update_geometry(
                     &b,
@@ -217,22 +236,29 @@ impl<S: SolidModel, F: FluidModel> CouplingCycle<S, F> {
                     },
                 )
                 .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+            injected.push(q * h);
+            if last_loads && k + 1 < n {
+                fluid
+                    .advance_without_loads(h, q)
+                    .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
+                continue;
+            }
             fluid
                 .advance(h, q)
                 .map_err(|e| CouplingError::Fluid(Box::new(e)))?;
-            injected.push(q * h);
             let l = Self::loads_of(fluid, cfg, end)?;
+            let w = if last_loads { 1.0 } else { 1.0 / n as f64 };
             match avg.as_mut() {
                 None => {
                     let mut a = l;
-                    a.scale(1.0 / n as f64);
+                    a.scale(w);
                     avg = Some(a);
                 }
                 Some(a) => {
                     if !a.same_shape(&l) {
                         return Err(CouplingError::LoadShape);
                     }
-                    a.axpby(1.0, 1.0 / n as f64, &l);
+                    a.axpby(1.0, w, &l);
                 }
             }
         }

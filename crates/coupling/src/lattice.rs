@@ -1500,6 +1500,85 @@ impl LatticeFluid {
         }
         Ok(inside)
     }
+
+    /// [`FluidModel::advance`], the face forces evaluated at the end if `forces`
+    /// ([`FluidModel::advance_without_loads`] otherwise).
+    fn advance_and_evaluate(
+        &mut self,
+        dt: f64,
+        rate: f64,
+        forces: bool,
+    ) -> Result<(), LatticeError> {
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(LatticeError::Config {
+                field: "dt",
+                value: dt,
+                reason: "must be finite and >= 0",
+            });
+        }
+        if !rate.is_finite() {
+            return Err(LatticeError::Config {
+                field: "rate",
+                value: rate,
+                reason: "must be finite",
+            });
+        }
+        if self.faces.is_none() {
+            return Err(LatticeError::Order("advance before update_geometry"));
+        }
+        let well = self.well;
+        self.time += dt;
+        self.pending_volume += rate * dt;
+        let h = self.units.dt();
+        let n = ((self.time - self.clock) / h + 0.5).floor().max(0.0) as u64;
+        if n == 0 {
+            return Ok(());
+        }
+        let cells = self.select_well_cells(well)?;
+        let q_lat = self
+            .units
+            .volume_rate_to_lattice(self.pending_volume / (n as f64 * h));
+        self.injected += self.pending_volume;
+        self.pending_volume = 0.0;
+        if self
+            .source
+            .as_ref()
+            .is_none_or(|(c, q)| *c != cells || *q != q_lat)
+        {
+            let lat = self.lat_mut();
+            lat.clear_sources();
+            if q_lat != 0.0 {
+                lat.add_source(&cells, q_lat)?;
+            }
+            self.source = Some((cells, q_lat));
+        }
+        let floor = self.cfg.cavitation_pressure.map(|pc| {
+            self.units
+                .pressure_to_lattice(pc - self.cfg.reference_pressure)
+        });
+        for _ in 0..n {
+            self.lat_mut().step()?;
+            if let Some(dp_min) = floor {
+                if self.cfg.condensation {
+                    let (added, removed) = self.lat_mut().apply_cavitation_reversible(dp_min)?;
+                    self.cavitated += added - removed;
+                } else {
+                    let added = self.lat_mut().apply_cavitation(dp_min)?;
+                    self.cavitated += added;
+                }
+            }
+            self.since_check += 1;
+            if self.since_check >= self.cfg.monitor_every {
+                self.since_check = 0;
+                self.check_limits()?;
+            }
+        }
+        self.clock += n as f64 * h;
+        if forces {
+            self.evaluate_forces()?;
+        }
+        Ok(())
+    }
 }
 
 impl FluidModel for LatticeFluid {
@@ -1606,73 +1685,13 @@ impl FluidModel for LatticeFluid {
     }
 
     fn advance(&mut self, dt: f64, rate: f64) -> Result<(), Self::Error> {
-        if !(dt.is_finite() && dt >= 0.0) {
-            return Err(LatticeError::Config {
-                field: "dt",
-                value: dt,
-                reason: "must be finite and >= 0",
-            });
-        }
-        if !rate.is_finite() {
-            return Err(LatticeError::Config {
-                field: "rate",
-                value: rate,
-                reason: "must be finite",
-            });
-        }
-        if self.faces.is_none() {
-            return Err(LatticeError::Order("advance before update_geometry"));
-        }
-        let well = self.well;
-        self.time += dt;
-        self.pending_volume += rate * dt;
-        let h = self.units.dt();
-        let n = ((self.time - self.clock) / h + 0.5).floor().max(0.0) as u64;
-        if n == 0 {
-            return Ok(());
-        }
-        let cells = self.select_well_cells(well)?;
-        let q_lat = self
-            .units
-            .volume_rate_to_lattice(self.pending_volume / (n as f64 * h));
-        self.injected += self.pending_volume;
-        self.pending_volume = 0.0;
-        if self
-            .source
-            .as_ref()
-            .is_none_or(|(c, q)| *c != cells || *q != q_lat)
-        {
-            let lat = self.lat_mut();
-            lat.clear_sources();
-            if q_lat != 0.0 {
-                lat.add_source(&cells, q_lat)?;
-            }
-            self.source = Some((cells, q_lat));
-        }
-        let floor = self.cfg.cavitation_pressure.map(|pc| {
-            self.units
-                .pressure_to_lattice(pc - self.cfg.reference_pressure)
-        });
-        for _ in 0..n {
-            self.lat_mut().step()?;
-            if let Some(dp_min) = floor {
-                if self.cfg.condensation {
-                    let (added, removed) = self.lat_mut().apply_cavitation_reversible(dp_min)?;
-                    self.cavitated += added - removed;
-                } else {
-                    let added = self.lat_mut().apply_cavitation(dp_min)?;
-                    self.cavitated += added;
-                }
-            }
-            self.since_check += 1;
-            if self.since_check >= self.cfg.monitor_every {
-                self.since_check = 0;
-                self.check_limits()?;
-            }
-        }
-        self.clock += n as f64 * h;
-        self.evaluate_forces()?;
-        Ok(())
+        self.advance_and_evaluate(dt, rate, true)
+    }
+
+    /// Skips the face forces' evaluation: the loads keep those of the last `advance` (or of
+    /// a geometry update that changed the faces' stations).
+    fn advance_without_loads(&mut self, dt: f64, rate: f64) -> Result<(), Self::Error> {
+        self.advance_and_evaluate(dt, rate, false)
     }
 
     fn loads(&self, b: &SolidBoundary) -> Result<FaceLoads, Self::Error> {

@@ -62,7 +62,8 @@
 //!     }
 //! }
 //! let cfg = CycleConfig { max_step: 1.0, schedule: InjectionSchedule::constant(0.0).unwrap(),
-//!     pressure_reference: PressureReference::Absolute, load_interpolation: LoadInterpolation::Hold };
+//!     pressure_reference: PressureReference::Absolute, load_interpolation: LoadInterpolation::Hold,
+//!     fluid_substeps: FluidSubsteps::Interpolated };
 //! let mut c = CouplingCycle::new(Spring { x: 0.0, v: 0.0, f: 0.0 }, Reservoir { p: 1.0 }, cfg).unwrap();
 //! let r = c.step().unwrap();
 //! assert_eq!(r.subcycling, Subcycling::Solid(11)); // ⌊1e-2/1e-3⌋ + 1
@@ -82,7 +83,9 @@ pub mod lattice;
 pub mod lubrication;
 mod schedule;
 
-pub use cycle::{CouplingCycle, CycleConfig, CycleReport, LoadInterpolation, Subcycling};
+pub use cycle::{
+    CouplingCycle, CycleConfig, CycleReport, FluidSubsteps, LoadInterpolation, Subcycling,
+};
 pub use faces::{
     CrackFaces, CrackLoads, FaceLoads, FacePolyline, PressureReference, SolidBoundary, Well,
 };
@@ -195,6 +198,12 @@ pub trait FluidModel {
     ) -> Result<(), Self::Error>;
     /// Advances the fluid by `dt` (s) with total well rate `rate` (m²/s, both wings).
     fn advance(&mut self, dt: f64, rate: f64) -> Result<(), Self::Error>;
+    /// [`FluidModel::advance`] when the caller will not ask for [`FluidModel::loads`] before
+    /// the next `advance`: a fluid may skip evaluating them (the lattice's face forces are
+    /// a sampling pass over the faces' cells). Default: `advance`.
+    fn advance_without_loads(&mut self, dt: f64, rate: f64) -> Result<(), Self::Error> {
+        self.advance(dt, rate)
+    }
     /// Tractions on the faces of `boundary` (absolute pressure), acting on the solid.
     fn loads(&self, boundary: &SolidBoundary) -> Result<FaceLoads, Self::Error>;
 }

@@ -103,6 +103,7 @@ fn run(
         schedule: InjectionSchedule::constant(Q).unwrap(),
         pressure_reference: PressureReference::Absolute,
         load_interpolation: interp,
+        fluid_substeps: FluidSubsteps::Interpolated,
     };
     let s = Piston {
         x: 0.0,
@@ -223,6 +224,7 @@ fn first_fluid_fast_cycle_loads_the_solid_with_the_fluid_pressure() {
         schedule: InjectionSchedule::constant(0.0).unwrap(),
         pressure_reference: PressureReference::Absolute,
         load_interpolation: LoadInterpolation::Hold,
+        fluid_substeps: FluidSubsteps::Interpolated,
     };
     let s = Piston {
         x: 0.0,
@@ -248,4 +250,100 @@ fn first_fluid_fast_cycle_loads_the_solid_with_the_fluid_pressure() {
         "first-step impulse {}",
         c.solid.impulse
     );
+}
+
+/// What a fluid saw: each call in order ("geometry" with the upper face's height, "advance",
+/// "advance without loads", "loads").
+#[derive(Default)]
+struct RecordingFluid {
+    calls: Vec<(&'static str, f64)>,
+    p: f64,
+}
+impl FluidModel for RecordingFluid {
+    type Error = CouplingError;
+    fn stable_time_step(&self) -> f64 {
+        0.03
+    }
+    fn update_geometry(&mut self, b: &SolidBoundary, _s: &FluidStep) -> Result<(), CouplingError> {
+        self.calls
+            .push(("geometry", b.cracks[0].upper.positions[0][1]));
+        Ok(())
+    }
+    fn advance(&mut self, _dt: f64, _q: f64) -> Result<(), CouplingError> {
+        self.p += 1.0;
+        self.calls.push(("advance", self.p));
+        Ok(())
+    }
+    fn advance_without_loads(&mut self, _dt: f64, _q: f64) -> Result<(), CouplingError> {
+        self.p += 1.0;
+        self.calls.push(("advance without loads", self.p));
+        Ok(())
+    }
+    fn loads(&self, b: &SolidBoundary) -> Result<FaceLoads, CouplingError> {
+        let mut l = FaceLoads::zeros_like(b);
+        l.cracks[0].upper[0] = [0.0, self.p];
+        Ok(l)
+    }
+}
+
+/// A fluid subcycling n = ⌊0.1/0.03⌋ + 1 = 4 times under the solid's step: with
+/// `FluidSubsteps::Interpolated` it sees the faces at the end of each substep (heights
+/// interpolated from the solid's start to its end) and is asked for its loads after each, the
+/// solid taking their average at its next step; with `FluidSubsteps::LastLoads` it sees the
+/// same faces, steps three times without loads and once with, and the solid takes that one
+/// load.
+#[test]
+fn last_loads_substeps_evaluate_the_loads_once_per_solid_step() {
+    let run = |mode: FluidSubsteps| {
+        let cfg = CycleConfig {
+            max_step: 1.0,
+            schedule: InjectionSchedule::constant(0.0).unwrap(),
+            pressure_reference: PressureReference::Absolute,
+            load_interpolation: LoadInterpolation::Hold,
+            fluid_substeps: mode,
+        };
+        let s = Piston {
+            x: 0.0,
+            v: 1.0,
+            f: 0.0,
+            dt: 0.1,
+            impulse: 0.0,
+        };
+        let mut c = CouplingCycle::new(s, RecordingFluid::default(), cfg).unwrap();
+        let r = c.step().unwrap();
+        assert_eq!(r.subcycling, Subcycling::Fluid(4));
+        let (x0, x1) = (0.0, c.solid.x);
+        let calls = std::mem::take(&mut c.fluid.calls);
+        // the next step's solid load: the substeps' average or the last substep's
+        c.step().unwrap();
+        (calls, x0, x1, c.solid.impulse)
+    };
+    let (every, x0, x1, imp_every) = run(FluidSubsteps::Interpolated);
+    let (last, y0, y1, imp_last) = run(FluidSubsteps::LastLoads);
+    assert_eq!((x0, x1), (y0, y1), "the solid's first step is the same");
+    let heights = |c: &[(&str, f64)]| -> Vec<f64> {
+        c.iter()
+            .filter(|(k, _)| *k == "geometry")
+            .map(|c| c.1)
+            .collect()
+    };
+    // the first call hands the fluid the starting faces, then one geometry per substep at
+    // x0 + (k + 1)/4 (x1 − x0)
+    let want: Vec<f64> = std::iter::once(x0)
+        .chain((1..=4).map(|k| x0 + k as f64 / 4.0 * (x1 - x0)))
+        .collect();
+    for (h, w) in heights(&every).iter().zip(&want) {
+        assert!((h - w).abs() < 1e-12, "{h} vs {w}");
+    }
+    assert_eq!(heights(&every), heights(&last));
+    let count = |c: &[(&str, f64)], k: &str| c.iter().filter(|x| x.0 == k).count();
+    assert_eq!(count(&every, "advance"), 4);
+    assert_eq!(count(&every, "advance without loads"), 0);
+    assert_eq!(count(&last, "advance"), 1);
+    assert_eq!(count(&last, "advance without loads"), 3);
+    // the fluid's pressure after substep k is k: the second solid step holds the mean
+    // (1 + 2 + 3 + 4)/4 = 2.5 or the last, 4, over its 0.1 s (the first held the loads of
+    // the fluid's first look at the faces, 0)
+    assert!((imp_every - 0.1 * 2.5).abs() < 1e-12, "{imp_every}");
+    assert!((imp_last - 0.1 * 4.0).abs() < 1e-12, "{imp_last}");
 }

@@ -696,6 +696,7 @@ fn in_a_coupling_cycle_the_lattice_clock_and_injected_volume_follow_the_cycle() 
         schedule: InjectionSchedule::constant(q).unwrap(),
         pressure_reference: PressureReference::Net { sigma0: SIGMA0 },
         load_interpolation: LoadInterpolation::Hold,
+        fluid_substeps: FluidSubsteps::Interpolated,
     };
     let solid = Prescribed {
         t: 0.0,

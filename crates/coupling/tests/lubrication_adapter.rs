@@ -125,6 +125,7 @@ fn cycle_with(
         schedule,
         pressure_reference: PressureReference::Absolute,
         load_interpolation: LoadInterpolation::Hold,
+        fluid_substeps: FluidSubsteps::Interpolated,
     };
     CouplingCycle::new(springs(n, ks), fluid, cfg).unwrap()
 }
