@@ -4,11 +4,11 @@
 //! subcycling) and
 //! its parts: the solid's faces at both ends of the step and their interpolation, the lattice's
 //! geometry update (the faces mapped onto the cells they cut: solid fractions, links, wall
-//! velocities), the lattice step (collision, streaming, injection, cavitation floor, face
-//! forces), the force transfer to the face segments (n of each), and the solid's load update
-//! and explicit FEM step (one).
+//! velocities), the lattice step (collision, streaming, injection, cavitation floor; n of
+//! each), the face forces and their transfer to the face segments (n, or one with
+//! `lattice.substeps = "last_loads"`), and the solid's load update and explicit FEM step (one).
 //!
-//! The scene (h = 1.11 mm, 15 396 T3; Δx = 0.558 mm, τ = 0.6) is first run to t = 0.3 s (crack
+//! The scene (h = 1.11 mm, 15 396 T3; Δx = 0.558 mm, TRT τ⁺ = 0.65) is first run to t = 0.3 s (crack
 //! ℓ ≈ 18 mm), then each part is timed on that state and the whole cycle by stepping on. The
 //! geometry update alternates between the faces of two consecutive FEM steps (same stations),
 //! so each call moves the tip zone as a step of the run does (a call on unchanged faces moves
@@ -22,7 +22,7 @@ mod common;
 use common::{mean_time, print_shares};
 use criterion::{Criterion, criterion_group, criterion_main};
 use hydrofrac::kgd::KgdScene;
-use hydrofrac::scene::SceneSpec;
+use hydrofrac::scene::{LatticeSubsteps, SceneSpec};
 use hydrofrac_coupling::{FluidModel, FluidStep, SolidModel};
 use std::hint::black_box;
 
@@ -40,6 +40,12 @@ fn bench(c: &mut Criterion) {
     let mut scene = scene_at(0.3);
     let rate = scene.spec.injection.rate;
     let n = f64::from(scene.spec.lattice.lattice_steps_per_fem_step);
+    // the lattice steps that evaluate the face forces: all n, or the last one
+    // (`lattice.substeps = "last_loads"`)
+    let k = match scene.spec.lattice.substeps {
+        LatticeSubsteps::Interpolated => n,
+        LatticeSubsteps::LastLoads => 1.0,
+    };
     let cy = scene.cycle_mut();
     let dt = cy.config().max_step;
     let h = dt / n;
@@ -83,14 +89,17 @@ fn bench(c: &mut Criterion) {
             }) / 2.0,
         ),
         (
-            "lattice: one step + injection + floor + face forces (n×)",
-            n * mean_time(reps, || {
+            "lattice: one step + injection + floor (n×) + face forces (k×)",
+            k * mean_time(reps, || {
                 cy.fluid.advance(h, rate).expect("advance");
-            }),
+            }) + (n - k)
+                * mean_time(reps, || {
+                    cy.fluid.advance_without_loads(h, rate).expect("advance");
+                }),
         ),
         (
-            "transfer: face loads (n×)",
-            n * mean_time(reps, || {
+            "transfer: face loads (k×)",
+            k * mean_time(reps, || {
                 black_box(cy.fluid.loads(&next).expect("loads"));
             }),
         ),

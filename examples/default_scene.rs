@@ -4,11 +4,11 @@
 //! Loads `scenes/scene_a_seed_lag_lattice_fast.toml` (a soft gel driven by glycerol at the
 //! dimensionless toughness K = 0.347 of the seed paper's 1 N/m case, T = 4 s, its fluid lag as
 //! short against the run as in the seed's case: explicit FEM, extrinsic PPR cohesive insertion
-//! and D2Q9 lattice Boltzmann at τ = 0.6 with partially saturated cells, the lattice's geometry
+//! and D2Q9 lattice Boltzmann (TRT at τ⁺ = 0.65, Λ = 0.01) with partially saturated cells, the lattice's geometry
 //! updated once a face has moved 0.002 cells except near the crack tips) and
 //! `scenes/scene_a_seed_lag.toml` (the same scene and mesh with the implicit cubic-law fluid),
 //! runs both at once (the lubrication run, about 25 s, on the second core) with progress bars
-//! (5–8 minutes on 2 cores), and writes to `out/scene_a_seed_lag_lattice_fast/` and
+//! (2.5–4 minutes on 2 cores), and writes to `out/scene_a_seed_lag_lattice_fast/` and
 //! `out/scene_a_seed_lag/`:
 //!
 //! * `scene.toml` — the effective parameters (SI);

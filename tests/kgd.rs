@@ -896,7 +896,8 @@ fn former_main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balanc
 
 /// The README's main job since session 13 (`scenes/scene_a_seed_lag_lattice_fast.toml`: the
 /// geometry tolerance, tip zone, growing band and links-only books of the former main job, with
-/// the floor of `scenes/scene_a_seed_lag.toml` and τ = 0.6; 6–13 min) against all of issue 9's
+/// the floor of `scenes/scene_a_seed_lag.toml` and τ = 0.6, since session 17 TRT at τ⁺ = 0.65
+/// with BGK 0.6's magic parameter; 3–7 min) against all of issue 9's
 /// numbers for a scene, as
 /// `scene_a_lattice_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books`.
 /// Measured (session 12, 757 s on a 2-core AMD VM beside another run; the same bits in session 13
@@ -906,11 +907,14 @@ fn former_main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balanc
 /// grew 5 times (docs/validation/lattice.md §9). Session 16 (the reference by faer's QR moves
 /// the automatic Δx at round-off; the main job, 302 s): ℓ −1.21 … +0.00 %, w(0) +0.43 … +1.27 %,
 /// p(0) −0.85 … +6.17 %; ℓ −0.86 … +0.35 %, w(0) −0.59 … +0.19 % of the lubrication run; books
-/// −0.26 … +0.28 %.
+/// −0.26 … +0.28 %. Session 17 (TRT at τ⁺ = 0.65 with Λ = 0.01, the loads of each FEM step's
+/// last lattice step; the main job 154 s on a clean checkout): ℓ −0.74 … +0.12 %, w(0) +0.57 …
+/// +0.95 %, p(0) −1.13 … +5.36 %; ℓ −0.18 … +0.43 %, w(0) −0.45 … −0.13 % of the lubrication run;
+/// books +0.17 … +0.39 % (docs/validation/lattice.md §12).
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
-    ignore = "slow: 6–13 min (feature slow-tests)"
+    ignore = "slow: 3–7 min (feature slow-tests)"
 )]
 fn main_job_at_the_seed_lag_clock_meets_the_universal_solution_its_twin_and_the_books() {
     let l = assert_lattice_follows_references_with_dry_rock(
