@@ -910,7 +910,7 @@ fn former_main_job_scene_follows_the_lubrication_run_and_keeps_the_volume_balanc
 /// −0.26 … +0.28 %. Session 17 (TRT at τ⁺ = 0.65 with Λ = 0.01, the loads of each FEM step's
 /// last lattice step; the main job 154 s on a clean checkout): ℓ −0.74 … +0.12 %, w(0) +0.57 …
 /// +0.95 %, p(0) −1.13 … +5.36 %; ℓ −0.18 … +0.43 %, w(0) −0.45 … −0.13 % of the lubrication run;
-/// books +0.17 … +0.39 % (docs/validation/lattice.md §12).
+/// books +0.17 … +0.39 % (docs/validation/lattice.md §12); this test 183 s.
 #[test]
 #[cfg_attr(
     not(feature = "slow-tests"),
