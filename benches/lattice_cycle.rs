@@ -92,10 +92,16 @@ fn bench(c: &mut Criterion) {
             "lattice: one step + injection + floor (n×) + face forces (k×)",
             k * mean_time(reps, || {
                 cy.fluid.advance(h, rate).expect("advance");
-            }) + (n - k)
-                * mean_time(reps, || {
-                    cy.fluid.advance_without_loads(h, rate).expect("advance");
-                }),
+            }) + if k < n {
+                (n - k)
+                    * mean_time(reps, || {
+                        cy.fluid.advance_without_loads(h, rate).expect("advance");
+                    })
+            } else {
+                // every lattice step evaluates the face forces: nothing to time (and no
+                // extra lattice steps to run on the bench's state)
+                0.0
+            },
         ),
         (
             "transfer: face loads (k×)",
