@@ -8,6 +8,12 @@
 //! [`element::stress`] and [`element::force`] in the same order; the nodal sums are then
 //! accumulated element by element in ascending order.
 //! All paths therefore give bit-identical forces.
+//!
+//! A tile's elements come in [`TileRun`]s; on the AVX2 path the runs whose elements have every
+//! node in the tile (the tile's interior, most of its elements) skip the per-node tile test,
+//! the group's bounds fold and the call per group of four (the loop over the run's groups is
+//! one function); only the runs at the tile's edges take the checked path. Same operations,
+//! same order, same bits.
 
 use crate::element;
 
@@ -35,6 +41,46 @@ const PREFETCH_NODES: usize = 32;
 /// update); with it the lines are already cached. A hint only: on another layout it fetches
 /// useless lines, never a wrong result.
 const NEXT_TILE_PART: usize = 8;
+
+/// A run of consecutive elements `[start, end)` of one node tile, in ascending order, and whether
+/// every node of each of its elements lies in the tile (`interior`: the kernel then skips the
+/// per-node tile test).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct TileRun {
+    /// First element.
+    pub(crate) start: u32,
+    /// One past the last element.
+    pub(crate) end: u32,
+    /// Every node of every element of the run lies in the tile.
+    pub(crate) interior: bool,
+}
+
+/// Appends the elements `els` (ascending) incident to the tile of nodes `nodes` to `runs` as
+/// maximal runs of consecutive elements with the same [`TileRun::interior`] flag, computed from
+/// the connectivity `conn`. `first` is the index in `runs` of the tile's first run (runs never
+/// merge across tiles).
+pub(crate) fn append_tile_runs(
+    runs: &mut Vec<TileRun>,
+    first: usize,
+    els: &[u32],
+    conn: &[[u32; 3]],
+    nodes: std::ops::Range<usize>,
+) {
+    for &e in els {
+        let interior = conn[e as usize]
+            .iter()
+            .all(|&n| nodes.contains(&(n as usize)));
+        let n = runs.len();
+        match runs.last_mut() {
+            Some(r) if first < n && r.end == e && r.interior == interior => r.end = e + 1,
+            _ => runs.push(TileRun {
+                start: e,
+                end: e + 1,
+                interior,
+            }),
+        }
+    }
+}
 
 /// Gradients and area × thickness of [`LANES`] consecutive elements, lane `j` = element
 /// `LANES·block + j`; 448 bytes, 64-byte aligned so each row is one aligned vector load.
@@ -142,10 +188,25 @@ pub(crate) struct TileKernel<'a> {
 }
 
 impl TileKernel<'_> {
-    /// Adds the forces of the elements of `runs` (ascending ranges `[start, end)`) to the tile
-    /// `ft` of nodes starting at `n0` (nodes outside the tile are skipped), in ascending element
-    /// order, with the instruction set `simd` (lowered to what the CPU has).
-    pub(crate) fn run_tile(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]], simd: Simd) {
+    /// Adds the forces of the elements of `runs` (ascending) to the tile `ft` of nodes starting
+    /// at `n0` (nodes outside the tile are skipped), in ascending element order, with the
+    /// instruction set `simd` (lowered to what the CPU has).
+    ///
+    /// # Safety
+    /// Every node of every element of a run flagged [`TileRun::interior`] must lie in
+    /// `n0..n0 + ft.len()` (as [`append_tile_runs`] sets the flag from this kernel's
+    /// connectivity); the AVX2 path then writes the tile without testing.
+    pub(crate) unsafe fn run_tile(
+        &self,
+        runs: &[TileRun],
+        n0: u32,
+        ft: &mut [[f64; 2]],
+        simd: Simd,
+    ) {
+        assert!(
+            n0 as usize + ft.len() <= self.u.len(),
+            "tile beyond the displacements"
+        );
         match simd.min(Simd::detect()) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the CPU has AVX2 and AVX-512F (run-time detection).
@@ -158,7 +219,7 @@ impl TileKernel<'_> {
             Simd::Sse2 => unsafe { self.run_tile_sse2(runs, n0, ft) },
             _ => {
                 for r in runs {
-                    for e in r[0] as usize..r[1] as usize {
+                    for e in r.start as usize..r.end as usize {
                         self.one(e, n0, ft);
                     }
                 }
@@ -199,20 +260,29 @@ impl TileKernel<'_> {
 
     /// [`TileKernel::run_tile`] with the elements in SIMD lanes: aligned groups of eight in
     /// AVX-512 registers when `avx512`, then groups of four in AVX2 registers; the head and
-    /// tail of each run that fill no group are scalar.
+    /// tail of each run that fill no group are scalar. Without AVX-512 the interior runs go
+    /// through [`TileKernel::interior_run_avx2`]; the AVX-512 path (not available on the
+    /// machines where this change was measured) checks every run as before.
     ///
     /// # Safety
-    /// The CPU must support AVX2, and AVX-512F when `avx512`.
+    /// The CPU must support AVX2, and AVX-512F when `avx512`; the interior flags as in
+    /// [`TileKernel::run_tile`].
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn run_tile_simd<const AVX512: bool>(
         &self,
-        runs: &[[u32; 2]],
+        runs: &[TileRun],
         n0: u32,
         ft: &mut [[f64; 2]],
     ) {
         for r in runs {
-            let (a, b) = (r[0] as usize, r[1] as usize);
+            let (a, b) = (r.start as usize, r.end as usize);
+            if !AVX512 && r.interior {
+                // SAFETY: AVX2 is available and every node of the run lies in the tile
+                // (caller's contract).
+                unsafe { self.interior_run_avx2(a, b, n0, ft) };
+                continue;
+            }
             let head = a.next_multiple_of(4).min(b);
             for e in a..head {
                 self.one(e, n0, ft);
@@ -221,7 +291,7 @@ impl TileKernel<'_> {
             if AVX512 {
                 if e % LANES != 0 && e + 4 <= b {
                     // SAFETY: AVX2 is available (caller's contract); `e` is a multiple of 4.
-                    unsafe { self.quad_avx2(e, n0, ft) };
+                    unsafe { self.quad_avx2::<false>(e, n0, ft) };
                     e += 4;
                 }
                 while e + LANES <= b {
@@ -232,12 +302,43 @@ impl TileKernel<'_> {
             }
             while e + 4 <= b {
                 // SAFETY: AVX2 is available; `e` is a multiple of 4.
-                unsafe { self.quad_avx2(e, n0, ft) };
+                unsafe { self.quad_avx2::<false>(e, n0, ft) };
                 e += 4;
             }
             for e in e..b {
                 self.one(e, n0, ft);
             }
+        }
+    }
+
+    /// The elements `a..b` of an interior run: groups of four in AVX2 lanes without the tile
+    /// test, inlined into this loop (the head and tail that fill no group scalar).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; every node of the elements `a..b` lies in `n0..n0 +
+    /// ft.len()`, and `n0 + ft.len() <= self.u.len()`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn interior_run_avx2(&self, a: usize, b: usize, n0: u32, ft: &mut [[f64; 2]]) {
+        debug_assert!(
+            self.conn[a..b]
+                .iter()
+                .flatten()
+                .all(|&n| (n.wrapping_sub(n0) as usize) < ft.len()),
+            "an interior run with a node outside its tile"
+        );
+        let head = a.next_multiple_of(4).min(b);
+        for e in a..head {
+            self.one(e, n0, ft);
+        }
+        let mut e = head;
+        while e + 4 <= b {
+            // SAFETY: AVX2 is available; `e` is a multiple of 4; the nodes lie in the tile.
+            unsafe { self.quad_avx2::<true>(e, n0, ft) };
+            e += 4;
+        }
+        for e in e..b {
+            self.one(e, n0, ft);
         }
     }
 
@@ -247,9 +348,9 @@ impl TileKernel<'_> {
     /// The CPU must support SSE2 (every x86-64 CPU does).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "sse2")]
-    unsafe fn run_tile_sse2(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]]) {
+    unsafe fn run_tile_sse2(&self, runs: &[TileRun], n0: u32, ft: &mut [[f64; 2]]) {
         for r in runs {
-            let (a, b) = (r[0] as usize, r[1] as usize);
+            let (a, b) = (r.start as usize, r.end as usize);
             let head = a.next_multiple_of(2).min(b);
             for e in a..head {
                 self.one(e, n0, ft);
@@ -274,7 +375,7 @@ impl TileKernel<'_> {
     #[target_feature(enable = "sse2")]
     unsafe fn pair_sse2(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
         use std::arch::x86_64::*;
-        let (blk, off, c) = self.prepare::<2>(e, n0, ft);
+        let (blk, off, c) = self.prepare::<2, false>(e, n0, ft);
         let u = self.u;
         // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
         let p = |j: usize, k: usize| unsafe {
@@ -311,7 +412,7 @@ impl TileKernel<'_> {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn run_tile_avx2(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]]) {
+    unsafe fn run_tile_avx2(&self, runs: &[TileRun], n0: u32, ft: &mut [[f64; 2]]) {
         // SAFETY: forwarded contract.
         unsafe { self.run_tile_simd::<false>(runs, n0, ft) }
     }
@@ -322,20 +423,22 @@ impl TileKernel<'_> {
     /// The CPU must support AVX2 and AVX-512F.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f")]
-    unsafe fn run_tile_avx512(&self, runs: &[[u32; 2]], n0: u32, ft: &mut [[f64; 2]]) {
+    unsafe fn run_tile_avx512(&self, runs: &[TileRun], n0: u32, ft: &mut [[f64; 2]]) {
         // SAFETY: forwarded contract.
         unsafe { self.run_tile_simd::<true>(runs, n0, ft) }
     }
 
     /// Block index, lane offset and the 4·k node indices of elements `e..e + n` (bounds
-    /// checked once), and software prefetches ahead (the hardware prefetcher alone leaves the
+    /// checked once, or, for an interior group (`INTERIOR`), guaranteed by the caller: the
+    /// highest node of the last element then stands for the group's), and software
+    /// prefetches ahead (the hardware prefetcher alone leaves the
     /// single-thread kernel waiting): the geometry and connectivity streams (every line of
     /// both, [`PREFETCH_BYTES`] ahead), the displacements [`PREFETCH_NODES`] above the
     /// highest node of the group, and, near the end of the tile `ft` of nodes from `n0`, the
     /// forces of the next tile ([`NEXT_TILE_PART`]).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn prepare<const N: usize>(
+    fn prepare<const N: usize, const INTERIOR: bool>(
         &self,
         e: usize,
         n0: u32,
@@ -363,8 +466,13 @@ impl TileKernel<'_> {
             }
         }
         let c: &[[u32; 3]; N] = self.conn[e..e + N].try_into().expect("a group of elements");
-        let top = c.iter().flatten().fold(0, |m, &n| m.max(n));
-        assert!((top as usize) < self.u.len(), "node index out of range");
+        let top = if INTERIOR {
+            c[N - 1].iter().fold(0, |m, &n| m.max(n))
+        } else {
+            let top = c.iter().flatten().fold(0, |m, &n| m.max(n));
+            assert!((top as usize) < self.u.len(), "node index out of range");
+            top
+        };
         let up = self
             .u
             .as_ptr()
@@ -390,15 +498,17 @@ impl TileKernel<'_> {
         (&self.geo.blocks[e / LANES], e % LANES, c)
     }
 
-    /// Elements `e..e + 4` (`e` a multiple of 4) in AVX2 lanes.
+    /// Elements `e..e + 4` (`e` a multiple of 4) in AVX2 lanes; `INTERIOR`: no tile test.
     ///
     /// # Safety
-    /// The CPU must support AVX2.
+    /// The CPU must support AVX2; when `INTERIOR`, every node of the four elements lies in
+    /// `n0..n0 + ft.len()` and `n0 + ft.len() <= self.u.len()`.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn quad_avx2(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
+    #[inline]
+    unsafe fn quad_avx2<const INTERIOR: bool>(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
         use std::arch::x86_64::*;
-        let (blk, off, c) = self.prepare::<4>(e, n0, ft);
+        let (blk, off, c) = self.prepare::<4, INTERIOR>(e, n0, ft);
         let u = self.u;
         // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
         let p = |j: usize, k: usize| unsafe {
@@ -443,7 +553,21 @@ impl TileKernel<'_> {
             2 => _mm256_extractf128_pd::<1>(lo[k]),
             _ => _mm256_extractf128_pd::<1>(hi[k]),
         };
-        scatter!(c, n0, ft, pair);
+        if INTERIOR {
+            let base = ft.as_mut_ptr().wrapping_sub(n0 as usize);
+            for (j, tri) in c.iter().enumerate() {
+                for k in 0..3 {
+                    // SAFETY: node `tri[k]` lies in the tile (caller's contract), so `o`
+                    // points into `ft`, to a `[f64; 2]`.
+                    unsafe {
+                        let o = base.wrapping_add(tri[k] as usize).cast::<f64>();
+                        _mm_storeu_pd(o, _mm_add_pd(_mm_loadu_pd(o), pair(j, k)));
+                    }
+                }
+            }
+        } else {
+            scatter!(c, n0, ft, pair);
+        }
     }
 
     /// Elements `e..e + 8` (`e` a multiple of 8) in AVX-512 lanes.
@@ -454,7 +578,7 @@ impl TileKernel<'_> {
     #[target_feature(enable = "avx2,avx512f")]
     unsafe fn octet_avx512(&self, e: usize, n0: u32, ft: &mut [[f64; 2]]) {
         use std::arch::x86_64::*;
-        let (blk, _, c) = self.prepare::<8>(e, n0, ft);
+        let (blk, _, c) = self.prepare::<8, false>(e, n0, ft);
         let u = self.u;
         // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
         let p = |j: usize, k: usize| unsafe {
@@ -591,7 +715,8 @@ mod tests {
 
     /// The AVX2 path and the scalar path give bit-identical tile forces, with and without
     /// initial stress, for runs starting and ending off the block boundaries and nodes outside
-    /// the tile (random geometry, displacements and connectivity).
+    /// the tile (random geometry, displacements and connectivity), and for interior runs (all
+    /// nodes in the tile: the AVX2 path's untested scatter) between them.
     #[test]
     fn vector_tile_kernel_equals_scalar_bit_for_bit() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
@@ -599,10 +724,17 @@ mod tests {
         eprintln!("kernel test on {:?}", Simd::detect());
         let mut geo = Geometry::with_capacity(ne);
         let mut conn = vec![];
-        for _ in 0..ne {
+        // the tile is nodes 20..80; elements 30..110 but 70 and 71 lie inside it
+        let inside = |e: usize| (30..110).contains(&e) && e != 70 && e != 71;
+        for e in 0..ne {
             let g: [f64; 6] = std::array::from_fn(|_| rng.random::<f64>() * 200.0 - 100.0);
             geo.push(g, rng.random::<f64>() * 1e-3);
-            conn.push(std::array::from_fn(|_| rng.random_range(0..nn as u32)));
+            let nodes = if inside(e) { 20..80 } else { 0..nn as u32 };
+            let mut tri: [u32; 3] = std::array::from_fn(|_| rng.random_range(nodes.clone()));
+            if e == 70 || e == 71 {
+                tri[1] = 5; // outside the tile
+            }
+            conn.push(tri);
         }
         let u: Vec<[f64; 2]> = (0..nn)
             .map(|_| [rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5])
@@ -611,7 +743,22 @@ mod tests {
             .map(|_| std::array::from_fn(|_| 1e6 * (rng.random::<f64>() - 0.5)))
             .collect();
         // heads and tails off the groups of 4 and 8, a lone group of 4 before groups of 8
-        let runs = [[0u32, 3], [5, 17], [18, 19], [21, 120], [124, 203]];
+        let els: Vec<u32> = [0..3, 5..17, 18..19, 21..120, 124..203]
+            .into_iter()
+            .flatten()
+            .collect();
+        let mut runs = vec![];
+        append_tile_runs(&mut runs, 0, &els, &conn, 20..80);
+        let interior: Vec<_> = runs.iter().filter(|r| r.interior).collect();
+        assert!(interior.iter().any(|r| r.start <= 30 && r.end == 70));
+        assert!(interior.iter().any(|r| r.start == 72 && r.end >= 110));
+        assert!(runs.iter().all(|r| {
+            let all_in = conn[r.start as usize..r.end as usize]
+                .iter()
+                .flatten()
+                .all(|&n| (20..80).contains(&n));
+            r.interior == all_in
+        }));
         for s0 in [None, Some(&s0[..])] {
             let k = TileKernel {
                 d: (1.3e11, 4.1e10, 4.4e10),
@@ -623,7 +770,8 @@ mod tests {
             let bits = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
             let run = |simd| {
                 let mut ft = vec![[0.0; 2]; 60];
-                k.run_tile(&runs, 20, &mut ft, simd);
+                // SAFETY: `append_tile_runs` flagged the runs from `conn` for this tile.
+                unsafe { k.run_tile(&runs, 20, &mut ft, simd) };
                 ft
             };
             let scalar = run(Simd::Scalar);

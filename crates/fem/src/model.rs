@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use crate::cohesive::{self, CohesiveLaw};
 use crate::element;
 use crate::error::{FemError, finite, length, non_negative, positive};
-use crate::kernel::{Geometry, Simd, TileKernel};
+use crate::kernel::{Geometry, Simd, TileKernel, TileRun, append_tile_runs};
 use crate::material::ElasticMaterial;
 use crate::strength::StrengthField;
 use crate::timestep::{LambdaEstimate, lanczos_max};
@@ -239,9 +239,11 @@ pub struct Model<L: CohesiveLaw> {
     felem: Vec<[f64; 6]>,
     gptr: Vec<u32>,
     gidx: Vec<u32>,
-    // fused kernel: per node tile, ascending runs [start, end) of the elements incident to it
+    // fused kernel: per node tile, ascending runs [start, end) of the elements incident to it,
+    // flagged interior where all their nodes lie in the tile (set from `conn` in `build_tiles`,
+    // which runs whenever `conn` changes: the kernel's safety rests on it)
     tile_ptr: Vec<u32>,
-    tile_runs: Vec<[u32; 2]>,
+    tile_runs: Vec<TileRun>,
     tile_elements: usize,
     // cohesive
     coh: Vec<CohesiveSlot<L::State>>,
@@ -494,7 +496,7 @@ impl<L: CohesiveLaw> Model<L> {
         let nn = self.gptr.len() - 1;
         let ntiles = nn.div_ceil(TILE);
         let mut ptr = Vec::with_capacity(ntiles + 1);
-        let mut runs: Vec<[u32; 2]> = vec![];
+        let mut runs: Vec<TileRun> = vec![];
         let mut total = 0usize;
         let mut els: Vec<u32> = vec![];
         ptr.push(0u32);
@@ -517,13 +519,7 @@ impl<L: CohesiveLaw> Model<L> {
                 return;
             }
             let first = runs.len();
-            for &e in &els {
-                let n = runs.len();
-                match runs.last_mut() {
-                    Some(r) if r[1] == e && first < n => r[1] = e + 1,
-                    _ => runs.push([e, e + 1]),
-                }
-            }
+            append_tile_runs(&mut runs, first, &els, &self.conn, n0..n1);
             ptr.push(runs.len() as u32);
         }
         self.tile_ptr = ptr;
@@ -1184,7 +1180,7 @@ impl<L: CohesiveLaw> Model<L> {
     /// Compulsory memory traffic of one [`Model::update_internal_force`] (bytes), counting each
     /// array once. Fused kernel: per element connectivity 12, gradients 48, area·thickness 8
     /// (+ initial stress 24 if set); per node displacement read 16, force write 16; per tile run
-    /// 8. Two-pass kernel: see [`Model::internal_force_bytes_two_pass`].
+    /// 12. Two-pass kernel: see [`Model::internal_force_bytes_two_pass`].
     pub fn internal_force_bytes(&self) -> f64 {
         if !self.uses_fused_internal_force() {
             return self.internal_force_bytes_two_pass();
@@ -1192,7 +1188,7 @@ impl<L: CohesiveLaw> Model<L> {
         let ne = self.conn.len() as f64;
         let nn = self.num_nodes() as f64;
         let per_e = 12.0 + 48.0 + 8.0 + if self.s0.is_some() { 24.0 } else { 0.0 };
-        ne * per_e + nn * 32.0 + 8.0 * self.tile_runs.len() as f64
+        ne * per_e + nn * 32.0 + size_of::<TileRun>() as f64 * self.tile_runs.len() as f64
     }
 
     /// Compulsory traffic of the two-pass kernel ([`Model::update_internal_force_two_pass`]):
@@ -1232,7 +1228,9 @@ impl<L: CohesiveLaw> Model<L> {
             let ft = ft.as_chunks_mut::<2>().0;
             ft.fill([0.0; 2]);
             let runs = &runs[tile_ptr[t] as usize..tile_ptr[t + 1] as usize];
-            k.run_tile(runs, (t * TILE) as u32, ft, Simd::Avx512);
+            // SAFETY: `build_tiles` flagged the interior runs from `self.conn`, which has not
+            // changed since (it changes only in `sync_topology`, which rebuilds the tiles).
+            unsafe { k.run_tile(runs, (t * TILE) as u32, ft, Simd::Avx512) };
         });
         self.f_int = f;
     }
