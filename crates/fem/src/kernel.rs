@@ -510,7 +510,8 @@ impl TileKernel<'_> {
         use std::arch::x86_64::*;
         let (blk, off, c) = self.prepare::<4, INTERIOR>(e, n0, ft);
         let u = self.u;
-        // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`).
+        // SAFETY: every index of `c` is below `u.len()` (checked in `prepare`; for an interior
+        // group, the nodes lie in the tile and the tile within `u`: the caller's contract).
         let p = |j: usize, k: usize| unsafe {
             _mm_loadu_pd(u.get_unchecked(c[j][k] as usize).as_ptr())
         };
