@@ -57,15 +57,14 @@ pub(crate) struct TileRun {
 
 /// Appends the elements `els` (ascending) incident to the tile of nodes `nodes` to `runs` as
 /// maximal runs of consecutive elements with the same [`TileRun::interior`] flag, computed from
-/// the connectivity `conn`. `first` is the index in `runs` of the tile's first run (runs never
-/// merge across tiles).
+/// the connectivity `conn`. The runs already in `runs` (earlier tiles') are never extended.
 pub(crate) fn append_tile_runs(
     runs: &mut Vec<TileRun>,
-    first: usize,
     els: &[u32],
     conn: &[[u32; 3]],
     nodes: std::ops::Range<usize>,
 ) {
+    let first = runs.len();
     for &e in els {
         let interior = conn[e as usize]
             .iter()
@@ -260,9 +259,9 @@ impl TileKernel<'_> {
 
     /// [`TileKernel::run_tile`] with the elements in SIMD lanes: aligned groups of eight in
     /// AVX-512 registers when `avx512`, then groups of four in AVX2 registers; the head and
-    /// tail of each run that fill no group are scalar. Without AVX-512 the interior runs go
-    /// through [`TileKernel::interior_run_avx2`]; the AVX-512 path (not available on the
-    /// machines where this change was measured) checks every run as before.
+    /// tail of each run that fill no group are scalar. Without AVX-512 every run goes through
+    /// [`TileKernel::run_avx2`], the interior ones without the tile test; the AVX-512 path (not
+    /// available on the machines where this change was measured) checks every run as before.
     ///
     /// # Safety
     /// The CPU must support AVX2, and AVX-512F when `avx512`; the interior flags as in
@@ -277,10 +276,16 @@ impl TileKernel<'_> {
     ) {
         for r in runs {
             let (a, b) = (r.start as usize, r.end as usize);
-            if !AVX512 && r.interior {
-                // SAFETY: AVX2 is available and every node of the run lies in the tile
+            if !AVX512 {
+                // SAFETY: AVX2 is available; the nodes of an interior run lie in the tile
                 // (caller's contract).
-                unsafe { self.interior_run_avx2(a, b, n0, ft) };
+                unsafe {
+                    if r.interior {
+                        self.run_avx2::<true>(a, b, n0, ft)
+                    } else {
+                        self.run_avx2::<false>(a, b, n0, ft)
+                    }
+                };
                 continue;
             }
             let head = a.next_multiple_of(4).min(b);
@@ -288,17 +293,15 @@ impl TileKernel<'_> {
                 self.one(e, n0, ft);
             }
             let mut e = head;
-            if AVX512 {
-                if e % LANES != 0 && e + 4 <= b {
-                    // SAFETY: AVX2 is available (caller's contract); `e` is a multiple of 4.
-                    unsafe { self.quad_avx2::<false>(e, n0, ft) };
-                    e += 4;
-                }
-                while e + LANES <= b {
-                    // SAFETY: AVX-512F is available; `e` is a multiple of 8.
-                    unsafe { self.octet_avx512(e, n0, ft) };
-                    e += LANES;
-                }
+            if e % LANES != 0 && e + 4 <= b {
+                // SAFETY: AVX2 is available (caller's contract); `e` is a multiple of 4.
+                unsafe { self.quad_avx2::<false>(e, n0, ft) };
+                e += 4;
+            }
+            while e + LANES <= b {
+                // SAFETY: AVX-512F is available; `e` is a multiple of 8.
+                unsafe { self.octet_avx512(e, n0, ft) };
+                e += LANES;
             }
             while e + 4 <= b {
                 // SAFETY: AVX2 is available; `e` is a multiple of 4.
@@ -311,20 +314,27 @@ impl TileKernel<'_> {
         }
     }
 
-    /// The elements `a..b` of an interior run: groups of four in AVX2 lanes without the tile
-    /// test, inlined into this loop (the head and tail that fill no group scalar).
+    /// The elements `a..b` of one run: groups of four in AVX2 lanes, inlined into this loop,
+    /// without the tile test when `INTERIOR` (the head and tail that fill no group scalar).
     ///
     /// # Safety
-    /// The CPU must support AVX2; every node of the elements `a..b` lies in `n0..n0 +
-    /// ft.len()`, and `n0 + ft.len() <= self.u.len()`.
+    /// The CPU must support AVX2; when `INTERIOR`, every node of the elements `a..b` lies in
+    /// `n0..n0 + ft.len()`, and `n0 + ft.len() <= self.u.len()`.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn interior_run_avx2(&self, a: usize, b: usize, n0: u32, ft: &mut [[f64; 2]]) {
+    unsafe fn run_avx2<const INTERIOR: bool>(
+        &self,
+        a: usize,
+        b: usize,
+        n0: u32,
+        ft: &mut [[f64; 2]],
+    ) {
         debug_assert!(
-            self.conn[a..b]
-                .iter()
-                .flatten()
-                .all(|&n| (n.wrapping_sub(n0) as usize) < ft.len()),
+            !INTERIOR
+                || self.conn[a..b]
+                    .iter()
+                    .flatten()
+                    .all(|&n| (n.wrapping_sub(n0) as usize) < ft.len()),
             "an interior run with a node outside its tile"
         );
         let head = a.next_multiple_of(4).min(b);
@@ -333,8 +343,9 @@ impl TileKernel<'_> {
         }
         let mut e = head;
         while e + 4 <= b {
-            // SAFETY: AVX2 is available; `e` is a multiple of 4; the nodes lie in the tile.
-            unsafe { self.quad_avx2::<true>(e, n0, ft) };
+            // SAFETY: AVX2 is available; `e` is a multiple of 4; when `INTERIOR`, the nodes
+            // lie in the tile.
+            unsafe { self.quad_avx2::<INTERIOR>(e, n0, ft) };
             e += 4;
         }
         for e in e..b {
@@ -749,7 +760,7 @@ mod tests {
             .flatten()
             .collect();
         let mut runs = vec![];
-        append_tile_runs(&mut runs, 0, &els, &conn, 20..80);
+        append_tile_runs(&mut runs, &els, &conn, 20..80);
         let interior: Vec<_> = runs.iter().filter(|r| r.interior).collect();
         assert!(interior.iter().any(|r| r.start <= 30 && r.end == 70));
         assert!(interior.iter().any(|r| r.start == 72 && r.end >= 110));

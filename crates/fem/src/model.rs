@@ -518,8 +518,7 @@ impl<L: CohesiveLaw> Model<L> {
                 self.tile_elements = 0;
                 return;
             }
-            let first = runs.len();
-            append_tile_runs(&mut runs, first, &els, &self.conn, n0..n1);
+            append_tile_runs(&mut runs, &els, &self.conn, n0..n1);
             ptr.push(runs.len() as u32);
         }
         self.tile_ptr = ptr;
