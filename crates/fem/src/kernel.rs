@@ -414,7 +414,7 @@ impl TileKernel<'_> {
         let lo = f.map(|(x, y)| _mm_unpacklo_pd(x, y));
         let hi = f.map(|(x, y)| _mm_unpackhi_pd(x, y));
         let pair = |j: usize, k: usize| if j == 0 { lo[k] } else { hi[k] };
-        scatter!(c, n0, ft, pair);
+        scatter!(c, n0, ft, pair, false);
     }
 
     /// [`TileKernel::run_tile_simd`] without AVX-512.
@@ -565,21 +565,7 @@ impl TileKernel<'_> {
             2 => _mm256_extractf128_pd::<1>(lo[k]),
             _ => _mm256_extractf128_pd::<1>(hi[k]),
         };
-        if INTERIOR {
-            let base = ft.as_mut_ptr().wrapping_sub(n0 as usize);
-            for (j, tri) in c.iter().enumerate() {
-                for k in 0..3 {
-                    // SAFETY: node `tri[k]` lies in the tile (caller's contract), so `o`
-                    // points into `ft`, to a `[f64; 2]`.
-                    unsafe {
-                        let o = base.wrapping_add(tri[k] as usize).cast::<f64>();
-                        _mm_storeu_pd(o, _mm_add_pd(_mm_loadu_pd(o), pair(j, k)));
-                    }
-                }
-            }
-        } else {
-            scatter!(c, n0, ft, pair);
-        }
+        scatter!(c, n0, ft, pair, INTERIOR);
     }
 
     /// Elements `e..e + 8` (`e` a multiple of 8) in AVX-512 lanes.
@@ -648,7 +634,7 @@ impl TileKernel<'_> {
                 _ => _mm256_extractf128_pd::<1>(v),
             }
         };
-        scatter!(c, n0, ft, pair);
+        scatter!(c, n0, ft, pair, false);
     }
 }
 
@@ -697,19 +683,21 @@ macro_rules! element_forces {
 use element_forces;
 
 /// Adds the force pairs `$pair(j, k)` of element j, local node k, to the tile in ascending
-/// element order, as the scalar `o[0] += fx; o[1] += fy`.
+/// element order, as the scalar `o[0] += fx; o[1] += fy`: the nodes outside the tile skipped,
+/// or, when `$interior` (every node of the group in the tile: the caller's contract), no test.
 #[cfg(target_arch = "x86_64")]
 macro_rules! scatter {
-    ($c:ident, $n0:ident, $ft:ident, $pair:ident) => {{
+    ($c:ident, $n0:ident, $ft:ident, $pair:ident, $interior:expr) => {{
         let len = $ft.len() as u32;
+        let base = $ft.as_mut_ptr().wrapping_sub($n0 as usize);
         for (j, tri) in $c.iter().enumerate() {
             for k in 0..3 {
-                let l = tri[k].wrapping_sub($n0);
-                if l < len {
+                if $interior || tri[k].wrapping_sub($n0) < len {
                     let pr = $pair(j, k);
-                    // SAFETY: `l < len = ft.len()`; `o` points to a `[f64; 2]`.
+                    // SAFETY: node `tri[k]` lies in the tile (tested, or the caller's contract
+                    // when `$interior`), so `o` points into `ft`, to a `[f64; 2]`.
                     unsafe {
-                        let o = $ft.get_unchecked_mut(l as usize).as_mut_ptr();
+                        let o = base.wrapping_add(tri[k] as usize).cast::<f64>();
                         _mm_storeu_pd(o, _mm_add_pd(_mm_loadu_pd(o), pr));
                     }
                 }
